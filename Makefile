@@ -1,0 +1,29 @@
+# One-command entry points (see README.md).
+VENV ?= .venv
+PYTHON ?= python3
+BIN = $(VENV)/bin
+
+.PHONY: setup demo test test-all clean
+
+$(BIN)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e ".[test]"
+	touch $@
+
+setup: $(BIN)/.installed
+
+# set up, then run the embedded default scene (replaces runs/small if it exists)
+demo: setup
+	$(BIN)/eild-lmp run inputs/three_point_bending_small.toml --out runs/small --force
+
+# set up, then run the default test suite (well under 15 minutes on 2 cores)
+test: setup
+	$(BIN)/python -m pytest -q
+
+# also the long runs behind the `slow` marker
+test-all: setup
+	$(BIN)/python -m pytest -q -m "slow or not slow"
+
+clean:
+	rm -rf $(VENV) runs .pytest_cache

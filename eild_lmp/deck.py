@@ -1,0 +1,272 @@
+"""The LAMMPS deck: a data file and human-readable input scripts.
+
+A deck directory holds
+
+``specimen.data``
+    Spheres (contact diameter, density) and bonds, one bond type per bond.
+``bond_coeffs.lmp``
+    One ``bond_coeff`` line per bond with its exact coefficients (``%.17g``).
+``setup.lmp``
+    Everything up to the loading run: system, bond law, contacts, loaders,
+    integration, measurements and the stop rule (``fix halt``).
+``in.eild``
+    ``setup.lmp`` plus the output dumps and the loading run. From the run (or
+    deck) directory, ``lmp -in deck/in.eild`` runs the whole test by itself.
+
+The eild-lmp runner executes ``setup.lmp`` and the same ``run`` commands as
+``in.eild`` through the ``lammps`` Python module; it only adds its reporters
+(a ``fix external`` callback) on top, so both paths compute the same physics.
+
+Index variables at the top of ``setup.lmp`` can be overridden with
+``lmp -var NAME VALUE``: ``deckdir`` (where the deck files are), ``outdir``
+(where outputs go) and ``brk_every`` (the breakage buffer interval).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .plan import RunPlan
+from .scene import Scene
+from .specimen import Specimen
+
+#: LAMMPS atom type of the specimen's spheres
+SPHERE_TYPE = 1
+#: a strength no bond reaches (bpm/rotational needs finite torque limits)
+HUGE = 1e30
+
+
+def _g(v: float) -> str:
+    """Exact, locale-free float text for LAMMPS."""
+    return repr(float(v))
+
+
+@dataclass(frozen=True)
+class DeckFiles:
+    """Paths of a written deck."""
+
+    directory: Path
+    data: Path
+    coeffs: Path
+    setup: Path
+    main: Path
+
+
+def write_data_file(path: Path, specimen: Specimen, plan: RunPlan, title: str) -> None:
+    """Write ``specimen.data`` (atom style bpm/sphere, one bond type per bond)."""
+    p = specimen.packing
+    n, m = p.n, specimen.n_bonds
+    s = specimen.contact_shrink
+    lo, hi = plan.box_lo, plan.box_hi
+    ids = np.arange(1, n + 1)
+    # contact diameter with a density that keeps the true mass
+    diam = 2.0 * specimen.contact_radii
+    dens = np.full(n, specimen.density / s**3)
+    with open(path, "w", encoding="ascii") as f:
+        f.write(f"LAMMPS data file: {title} (eild-lmp {__version__})\n\n")
+        f.write(f"{n} atoms\n{m} bonds\n1 atom types\n{m} bond types\n\n")
+        for k, axis in enumerate("xyz"):
+            f.write(f"{_g(lo[k])} {_g(hi[k])} {axis}lo {axis}hi\n")
+        f.write("\nAtoms # bpm/sphere\n\n")
+        np.savetxt(
+            f,
+            np.column_stack([ids, np.ones(n), np.full(n, SPHERE_TYPE), diam, dens, p.positions]),
+            fmt=["%d", "%d", "%d", "%.17g", "%.17g", "%.17g", "%.17g", "%.17g"],
+        )
+        f.write("\nBonds\n\n")
+        b = specimen.bonds
+        np.savetxt(
+            f,
+            np.column_stack([np.arange(1, m + 1), np.arange(1, m + 1), b.id1 + 1, b.id2 + 1]),
+            fmt="%d",
+        )
+
+
+def bond_coeff_table(bond_law: str, kn, ks, fn_max, fs_max) -> tuple[str, np.ndarray, list[str]]:
+    """Header comment, rows and formats of the ``bond_coeff`` lines of a bond law."""
+    m = len(kn)
+    t = np.arange(1, m + 1)
+    if bond_law == "bpm_rotational":
+        header = (
+            "# bond_coeff type Kr Ks Kt Kb Fcr Fcs Tct Tcb gnorm gslide groll gtwist\n"
+            "# Kr = kn, Ks = ks [N/m]; Fcr = Fn_max = t A, Fcs = Fs_max = c A [N];\n"
+            "# no bending/twisting stiffness, no viscous bond damping (JCFpm has none)\n"
+        )
+        z = np.zeros(m)
+        big = np.full(m, HUGE)
+        rows = np.column_stack([t, kn, ks, z, z, fn_max, fs_max, big, big, z, z, z, z])
+        return header, rows, ["bond_coeff %d"] + ["%.17g"] * 12
+    raise NotImplementedError(f"bond law {bond_law!r}")
+
+
+def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
+    """Write one ``bond_coeff`` per bond for the chosen bond law."""
+    b = specimen.bonds
+    header, rows, fmt = bond_coeff_table(plan.bond_law, b.kn, b.ks, b.fn_max, b.fs_max)
+    with open(path, "w", encoding="ascii") as f:
+        f.write(header)
+        np.savetxt(f, rows, fmt=fmt)
+
+
+def bond_style_command(bond_law: str, brk_every: str = "${brk_every}") -> str:
+    """The ``bond_style`` line of a bond law, with the breakage log ``brk``."""
+    if bond_law == "bpm_rotational":
+        return f"bond_style      bpm/rotational smooth no store/local brk {brk_every} time id1 id2 x y z"
+    raise NotImplementedError(f"bond law {bond_law!r}")
+
+
+def _bond_section(plan: RunPlan) -> str:
+    if plan.bond_law == "bpm_rotational":
+        return f"""\
+# ---- bond law: stock bpm/rotational, brittle (smooth no), one bond type per bond.
+# Break rule (LAMMPS): Fr/Fcr + |Fs|/Fcs >= 1 with Fr > 0 in tension. It equals
+# JCFpm's Mohr-Coulomb only when tan(phi) = Fcs/Fcr; see docs/bond_laws.md.
+# A broken bond is removed; the pair then interacts by the contact law below.
+{bond_style_command(plan.bond_law)}
+include         ${{deckdir}}/bond_coeffs.lmp
+"""
+    raise NotImplementedError(plan.bond_law)
+
+
+def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
+    """The text of ``setup.lmp``."""
+    g = plan.geometry
+    re = plan.record_every
+    n_bonds = specimen.n_bonds
+    wall = (
+        f"granular hooke {_g(plan.wall_kn)} 0.0 tangential linear_history "
+        f"{_g(plan.wall_kt)} 0.0 {_g(plan.wall_mu)} damping mass_velocity"
+    )
+    return f"""\
+# eild-lmp {__version__}: deck of scene '{scene.name}', written {_dt.datetime.now().isoformat(timespec='seconds')}
+# {scene.description}
+# Units SI (m, kg, s, N). Axes: x along the beam, y its thickness, z up;
+# the piston moves towards -z. {specimen.n_particles} spheres, {n_bonds} bonds.
+# Override with `lmp -var NAME VALUE`:
+variable        deckdir index deck
+variable        outdir index .
+variable        brk_every index {re}
+
+units           si
+dimension       3
+boundary        f f f
+atom_style      bpm/sphere
+atom_modify     map array
+# bonds stored on both atoms so every rank sees a break; pair contacts newton on
+newton          on off
+comm_modify     vel yes cutoff {_g(plan.comm_cutoff)}
+# bonded pairs exchange no pair force; coul 1 keeps them in the neighbour list
+special_bonds   lj 0 1 1 coul 1 1 1
+read_data       ${{deckdir}}/specimen.data
+neighbor        {_g(plan.skin)} bin
+neigh_modify    every 1 delay 0 check yes
+timestep        {_g(plan.dt)}
+
+{_bond_section(plan)}
+# ---- sphere-sphere contacts: linear spring kn = E r_mean, Coulomb friction tan(phi)
+pair_style      granular
+pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_g(plan.contact_kt)} 0.0 {_g(plan.contact_mu)} damping mass_velocity
+
+# ---- loaders: three cylinders along y of radius {g.loader_radius * 1e3:.6g} mm, just touching the beam;
+# span {g.span * 1e3:.6g} mm. The piston moves at {plan.piston_velocity} m/s from step 0.
+variable        pz equal -{_g(plan.piston_velocity)}*step*dt
+region          sup1 cylinder y {_g(g.support_x[0])} {_g(g.support_z[0])} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out units box
+region          sup2 cylinder y {_g(g.support_x[1])} {_g(g.support_z[1])} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out units box
+region          pist cylinder y {_g(g.piston_x)} {_g(g.piston_z)} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out move NULL NULL v_pz units box
+fix             w_sup1 all wall/gran/region {wall} region sup1 contacts
+fix             w_sup2 all wall/gran/region {wall} region sup2 contacts
+fix             w_pist all wall/gran/region {wall} region pist contacts
+
+# ---- integration with local non-viscous damping on forces and torques (Yade's NewtonIntegrator)
+fix             nve all nve/bpm/sphere
+fix             damp all damping/cundall {_g(plan.damping)} {_g(plan.damping)}
+
+# ---- measurements: load = force of the spheres on the piston (+z), deflection = piston travel.
+# The `contacts` columns hold the force of each wall on its sphere, hence the signs.
+compute         pload all reduce sum f_w_pist[4]
+compute         s1 all reduce sum f_w_sup1[4]
+compute         s2 all reduce sum f_w_sup2[4]
+compute         nbond all nbond/atom
+compute         nbsum all reduce sum c_nbond
+variable        load equal -c_pload
+variable        defl equal -v_pz
+variable        broken equal {n_bonds}-c_nbsum/2
+variable        t equal time
+fix             rec all ave/time {re} 1 {re} v_t v_defl v_load c_s1 c_s2 v_broken file ${{outdir}}/load.raw title2 "# step time_s deflection_m load_N support1_N support2_N broken"
+
+# ---- stop rule: the load averaged over {plan.smooth_records} records ({plan.smoothing_window * 1e6:.4g} us,
+# about one flexural period) stays below {plan.stop_fraction} of its peak for {plan.persist_records} records
+# after at least {plan.min_breaks} break(s). `abort` is set by the eild-lmp runner's stability guard.
+fix             smooth all ave/time {re} 1 {re} v_load ave window {plan.smooth_records}
+variable        smfull equal step>={re * plan.smooth_records}
+variable        smgated equal f_smooth*v_smfull
+fix             smpeak all vector {re} v_smgated
+variable        peak equal max(f_smpeak)
+variable        below equal (v_peak>0)&&(f_smooth<{_g(plan.stop_fraction)}*v_peak)&&(v_broken>={plan.min_breaks})
+fix             persist all ave/time {re} 1 {re} v_below ave window {plan.persist_records}
+variable        abort internal 0
+variable        stopnow equal (f_persist>0.999)||(v_abort>0)
+fix             halt all halt {re} v_stopnow > 0.5 error continue message yes
+
+thermo          {max(re, 1000)}
+thermo_style    custom step time v_defl v_load v_broken ke
+thermo_modify   lost error norm no flush yes
+"""
+
+
+def main_script(scene: Scene, plan: RunPlan) -> str:
+    """The text of ``in.eild``."""
+    dump = ""
+    if scene.output.dump_every:
+        dump = (
+            f"dump            traj all custom {scene.output.dump_every} ${{outdir}}/traj.lammpstrj "
+            "id type radius x y z vx vy vz\n"
+            "dump_modify     traj sort id\n"
+        )
+    return f"""\
+# eild-lmp {__version__}: run the three-point bending test of scene '{scene.name}'.
+# From the run directory:  lmp -in deck/in.eild
+# (or lmp -var deckdir PATH -var outdir PATH -in PATH/in.eild)
+variable        deckdir index deck
+include         ${{deckdir}}/setup.lmp
+
+# broken bonds: step id1 id2 x y z (x y z = centre of mass of the pair)
+dump            brk all local ${{brk_every}} ${{outdir}}/breaks.raw f_brk[1] f_brk[2] f_brk[3] f_brk[4] f_brk[5] f_brk[6]
+dump_modify     brk header no
+{dump}
+# loading until the stop rule, at most {plan.max_steps} steps (maximum deflection)
+run             {plan.max_steps} upto
+unfix           halt
+# {plan.post_steps} more steps so that acoustic-emission windows opened near the end close
+run             {plan.post_steps}
+"""
+
+
+def write_deck(scene: Scene, specimen: Specimen, plan: RunPlan, directory: str | Path) -> DeckFiles:
+    """Write the four deck files into ``directory`` (created if needed).
+
+    Returns
+    -------
+    DeckFiles
+        Paths of the written files.
+    """
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    files = DeckFiles(
+        directory=d,
+        data=d / "specimen.data",
+        coeffs=d / "bond_coeffs.lmp",
+        setup=d / "setup.lmp",
+        main=d / "in.eild",
+    )
+    write_data_file(files.data, specimen, plan, scene.name)
+    write_bond_coeffs(files.coeffs, specimen, plan)
+    files.setup.write_text(setup_script(scene, specimen, plan), encoding="utf-8")
+    files.main.write_text(main_script(scene, plan), encoding="utf-8")
+    return files

@@ -1,0 +1,417 @@
+"""The engine: a LAMMPS instance running a deck, and the hooks reporters use.
+
+A :class:`Engine` executes ``setup.lmp`` of a deck and then the loading run.
+Reporters (see :mod:`eild_lmp.reporters`) say what they need and when:
+
+* ``every``: call me every this many steps (1 = every step);
+* ``on_breaks(engine, step, breaks)``: the bonds that broke in this step;
+* ``watch(engine, step)``: bond ids whose force state I need at this step;
+* ``watch_optional(engine, step)``: bond ids I take if a probe runs anyway;
+* ``on_states(engine, step, states)``: those states.
+
+The engine computes nothing nobody asked for: the per-step ``fix external``
+callback exists only if some reporter wants every step, and bond forces are
+evaluated (``compute bond/local`` restricted to a group whose mask bits the
+engine sets directly) only for the bonds some reporter watches at that step.
+
+MPI: every rank runs the same callback at the same step. Breaks are read from
+each rank's ``store/local`` buffer and merged with mpi4py, so every rank sees
+the same global list; bond states are per rank (each bond is counted on the
+rank that owns its lower-tag atom) and are merged by the reporters at the end.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import lammps_runtime as rt
+from .errors import RunFailedError
+from .plan import RunPlan
+from .specimen import Specimen
+
+
+@dataclass
+class Breaks:
+    """Bonds that broke in one step (the same on every rank).
+
+    Attributes
+    ----------
+    step : int
+    bond_id : ndarray of int64
+        Sorted bond ids.
+    contact_point : ndarray (n, 3)
+        Contact point of each bond at the break [m].
+    """
+
+    step: int
+    bond_id: np.ndarray
+    contact_point: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.bond_id)
+
+
+@dataclass
+class BondStates:
+    """Force state of probed bonds at one step (on this rank).
+
+    Attributes
+    ----------
+    bond_id : ndarray of int64
+    fn : ndarray
+        Normal force [N], positive in tension.
+    fs : ndarray
+        Shear force magnitude [N].
+    energy : ndarray
+        Strain energy ``0.5 (fn^2/kn + fs^2/ks)`` [J].
+    """
+
+    bond_id: np.ndarray
+    fn: np.ndarray
+    fs: np.ndarray
+    energy: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.bond_id)
+
+    @staticmethod
+    def empty() -> "BondStates":
+        e = np.empty(0)
+        return BondStates(np.empty(0, np.int64), e, e.copy(), e.copy())
+
+
+@dataclass
+class _Probe:
+    """Group-restricted bond/local computes and the group's mask bit."""
+
+    group_bit: int
+    current: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+
+
+class Engine:
+    """A LAMMPS run of a deck, with reporters attached.
+
+    Parameters
+    ----------
+    specimen, plan
+        What is simulated and how.
+    setup_file
+        The deck's ``setup.lmp``.
+    outdir
+        Where LAMMPS writes ``load.raw`` and its log.
+    log
+        LAMMPS log file path, or None.
+    variables
+        Extra ``-var`` overrides.
+    """
+
+    def __init__(self, specimen: Specimen, plan: RunPlan, setup_file, outdir, log=None, variables=None):
+        self.specimen = specimen
+        self.plan = plan
+        self.comm = rt.comm()
+        self.rank = self.comm.Get_rank()
+        self.size = self.comm.Get_size()
+        self.reporters: list = []
+        self._last_step = -1
+        self._error: BaseException | None = None
+        self.abort_reason: str | None = None
+        deckdir = str(setup_file.parent.resolve())
+        args = ["-var", "deckdir", deckdir, "-var", "outdir", str(outdir)]
+        for k, v in (variables or {}).items():
+            args += ["-var", k, str(v)]
+        self.lmp = rt.new_lammps(log=log, args=args)
+        self.lmp.file(str(setup_file))
+        lm = rt.lammps_module()
+        self._LOCAL, self._GLOBAL = lm.LMP_STYLE_LOCAL, lm.LMP_STYLE_GLOBAL
+        self._ARRAY, self._VECTOR, self._SCALAR = lm.LMP_TYPE_ARRAY, lm.LMP_TYPE_VECTOR, lm.LMP_TYPE_SCALAR
+        self._ROWS = lm.LMP_SIZE_ROWS
+        b = specimen.bonds
+        self._n_particles = specimen.n_particles
+        self._bond_keys = b.id1 * self._n_particles + b.id2  # sorted, as bonds are
+        self.brk_every = int(self.lmp.extract_variable("brk_every"))
+        self._probe: _Probe | None = None
+        self._want = np.zeros(len(b), bool)
+        self.wall_start = time.perf_counter()
+
+    # ------------------------------------------------------------------ set-up
+    def attach(self, *reporters) -> None:
+        """Register reporters (before :meth:`run`)."""
+        self.reporters.extend(reporters)
+
+    def _install(self) -> None:
+        every = min((r.every for r in self.reporters), default=0)
+        if not every:
+            return
+        if every != self.brk_every:
+            raise ValueError(
+                f"reporters want every {every} steps but the breakage buffer is read every "
+                f"{self.brk_every}: start the engine with brk_every = {every}"
+            )
+        if any(hasattr(r, "watch") for r in self.reporters):
+            self._make_probe()
+        self.lmp.command(f"fix eild_hook all external pf/callback {every} 1")
+        # a bare ctypes callback: the lammps module's own wrapper would build
+        # numpy views of tag/x/f at every call, which we do not use
+        self._cfunc = self.lmp.FIX_EXTERNAL_CALLBACK_FUNC(self._callback)
+        self.lmp.lib.lammps_set_fix_external_callback(self.lmp.lmp, b"eild_hook", self._cfunc, None)
+        self._hook_every = every
+
+    def _make_probe(self) -> None:
+        if self.plan.bond_law != "bpm_rotational":
+            raise NotImplementedError(self.plan.bond_law)
+        self.lmp.command("group eild_watch empty")
+        names = list(self.lmp.available_ids("group"))
+        bit = 1 << names.index("eild_watch")
+        # dx dy dz = x1 - x2; b5..b7 = bond force on atom 1 (normal + shear).
+        # These computes run only when extracted, i.e. when a reporter asks.
+        for cid, group in (("eild_w", "eild_watch"), ("eild_a", "all")):
+            self.lmp.command(f"compute {cid} {group} bond/local dx dy dz b5 b6 b7")
+            self.lmp.command(f"compute {cid}t {group} property/local btype")
+        self._probe = _Probe(group_bit=bit)
+
+    # ------------------------------------------------------------------ queries
+    def nall(self) -> tuple[int, int]:
+        nlocal = self.lmp.extract_setting("nlocal")
+        nghost = self.lmp.extract_setting("nghost")
+        return nlocal, nlocal + nghost
+
+    def tags_and_positions(self):
+        """Atom tags and positions of local + ghost atoms on this rank."""
+        _, nall = self.nall()
+        tag = self.lmp.numpy.extract_atom("id", nelem=nall)
+        x = self.lmp.numpy.extract_atom("x", nelem=nall, dim=3)
+        return tag, x
+
+    def global_scalar(self, compute_id: str) -> float:
+        """A global scalar compute (collective: call on every rank)."""
+        return float(self.lmp.extract_compute(compute_id, self._GLOBAL, self._SCALAR))
+
+    def variable(self, name: str) -> float:
+        return float(self.lmp.extract_variable(name))
+
+    def bond_ids(self, tag1: np.ndarray, tag2: np.ndarray) -> np.ndarray:
+        """Bond ids of pairs given by LAMMPS tags (1-based), -1 if not a bond."""
+        a = np.minimum(tag1, tag2).astype(np.int64) - 1
+        b = np.maximum(tag1, tag2).astype(np.int64) - 1
+        keys = a * self._n_particles + b
+        pos = np.searchsorted(self._bond_keys, keys)
+        pos = np.clip(pos, 0, len(self._bond_keys) - 1)
+        return np.where(self._bond_keys[pos] == keys, pos, -1)
+
+    # ------------------------------------------------------------------ breaks
+    def _read_breaks(self, step: int) -> Breaks:
+        lib = self.lmp.lib
+        lib.lammps_extract_fix.restype = ctypes.c_void_p
+        p = lib.lammps_extract_fix(self.lmp.lmp, b"brk", self._LOCAL, self._ROWS, 0, 0)
+        rows = ctypes.cast(p, ctypes.POINTER(ctypes.c_int))[0] if p else 0
+        local = np.empty((0, 4))
+        if rows:
+            arr = self.lmp.numpy.extract_fix("brk", self._LOCAL, self._ARRAY, nrow=rows)
+            arr = np.array(arr[:rows], copy=True)  # time id1 id2 x y z
+            t1, t2 = arr[:, 1].astype(np.int64), arr[:, 2].astype(np.int64)
+            bid = self.bond_ids(t1, t2)
+            cp = self._contact_points(t1, t2, arr[:, 3:6])
+            local = np.column_stack([bid, cp])
+        if self.size > 1:
+            parts = self.comm.allgather(local)
+            local = np.vstack(parts) if any(len(p) for p in parts) else local
+        if len(local) == 0:
+            return Breaks(step, np.empty(0, np.int64), np.empty((0, 3)))
+        bid = local[:, 0].astype(np.int64)
+        uniq, first = np.unique(bid, return_index=True)
+        return Breaks(step, uniq, local[first, 1:4])
+
+    def _contact_points(self, t1, t2, fallback):
+        tag, x = self.tags_and_positions()
+        order = np.argsort(tag, kind="stable")
+        st = tag[order]
+
+        def find(t):
+            p = np.searchsorted(st, t)
+            p = np.clip(p, 0, len(st) - 1)
+            ok = st[p] == t
+            return order[p], ok
+
+        i1, ok1 = find(t1)
+        i2, ok2 = find(t2)
+        r = self.specimen.packing.radii
+        x1, x2 = x[i1], x[i2]
+        d = x2 - x1
+        dist = np.linalg.norm(d, axis=1)
+        r1, r2 = r[t1 - 1], r[t2 - 1]
+        cp = x1 + d * ((dist + r1 - r2) / (2 * dist))[:, None]
+        ok = ok1 & ok2
+        return np.where(ok[:, None], cp, fallback)
+
+    # ------------------------------------------------------------------ probe
+    def _set_watch(self, bond_ids: np.ndarray) -> None:
+        probe = self._probe
+        if np.array_equal(bond_ids, probe.current):
+            return
+        _, nall = self.nall()
+        mask = self.lmp.numpy.extract_atom("mask", nelem=nall)
+        mask &= ~probe.group_bit
+        if len(bond_ids):
+            b = self.specimen.bonds
+            watched_atom = np.zeros(self._n_particles + 1, bool)
+            watched_atom[b.id1[bond_ids] + 1] = True
+            watched_atom[b.id2[bond_ids] + 1] = True
+            tag = self.lmp.numpy.extract_atom("id", nelem=nall)
+            mask[watched_atom[tag]] |= probe.group_bit
+        probe.current = bond_ids
+
+    def _local(self, cid: bytes, ncols: int) -> np.ndarray:
+        """Zero-copy view of a local compute (C API directly: the numpy
+        wrapper costs several library calls per access)."""
+        lib, h = self.lmp.lib, self.lmp.lmp
+        # the lammps module reassigns restype before each of its own calls
+        lib.lammps_extract_compute.restype = ctypes.c_void_p
+        p = lib.lammps_extract_compute(h, cid, self._LOCAL, self._ROWS)  # invokes the compute
+        rows = ctypes.cast(p, ctypes.POINTER(ctypes.c_int))[0] if p else 0
+        if rows == 0:
+            return np.empty((0, ncols))
+        if ncols == 0:
+            data = ctypes.cast(lib.lammps_extract_compute(h, cid, self._LOCAL, self._VECTOR),
+                               ctypes.POINTER(ctypes.c_double))
+            return np.ctypeslib.as_array(data, shape=(rows,))
+        data = ctypes.cast(lib.lammps_extract_compute(h, cid, self._LOCAL, self._ARRAY),
+                           ctypes.POINTER(ctypes.POINTER(ctypes.c_double)))
+        return np.ctypeslib.as_array(data[0], shape=(rows, ncols))
+
+    def _states(self, cid: str, restrict: np.ndarray | None) -> BondStates:
+        arr = self._local(cid.encode(), 6)
+        rows = len(arr)
+        if rows == 0:
+            return BondStates.empty()
+        bid = self._local((cid + "t").encode(), 0)[:rows].astype(np.int64) - 1  # one type per bond
+        if restrict is not None:
+            # the group also holds bonds between two watched atoms nobody asked for
+            want = self._want
+            want[restrict] = True
+            keep = want[bid]
+            want[restrict] = False
+            arr, bid = arr[keep], bid[keep]
+        d = arr[:, 0:3]
+        f = arr[:, 3:6]
+        inv = 1.0 / np.sqrt(np.einsum("ij,ij->i", d, d))
+        fdot = np.einsum("ij,ij->i", f, d) * inv
+        fn = -fdot  # in tension the force on atom 1 points to atom 2, along -d
+        fs2 = np.maximum(np.einsum("ij,ij->i", f, f) - fdot * fdot, 0.0)
+        b = self.specimen.bonds
+        energy = 0.5 * (fn * fn / b.kn[bid] + fs2 / b.ks[bid])
+        return BondStates(bid, fn, np.sqrt(fs2), energy)
+
+    def probe(self, bond_ids: np.ndarray) -> BondStates:
+        """Force state at this step of the requested bonds (sorted ids) counted on this rank."""
+        self._set_watch(bond_ids)
+        if not len(bond_ids):
+            return BondStates.empty()
+        return self._states("eild_w", bond_ids)
+
+    def probe_all(self) -> BondStates:
+        """Force state at this step of every intact bond counted on this rank."""
+        return self._states("eild_a", None)
+
+    # ------------------------------------------------------------------ run
+    def _callback(self, caller, step, nlocal, tag_ptr, x_ptr, f_ptr):
+        if step == self._last_step or self._error is not None:
+            return  # fix setup() calls post_force again at the start of each run command
+        self._last_step = step
+        try:
+            self._dispatch(int(step))
+        except BaseException as err:  # a ctypes callback cannot raise: stop the run instead
+            self._error = err
+            self.request_abort(f"{type(err).__name__} in a reporter: {err}")
+
+    def _dispatch(self, step: int) -> None:
+        # the callback interval equals the breakage-buffer interval, so no break is missed
+        breaks = self._read_breaks(step)
+        if len(breaks):
+            for r in self.reporters:
+                if hasattr(r, "on_breaks"):
+                    r.on_breaks(self, step, breaks)
+        due = [r for r in self.reporters if step % r.every == 0]
+        if self._probe is not None:
+            asks = [a for a in (r.watch(self, step) for r in due if hasattr(r, "watch")) if len(a)]
+            if asks:
+                # a probe runs anyway: add what reporters take when it is free
+                asks += [r.watch_optional(self, step) for r in due if hasattr(r, "watch_optional")]
+                asks = [a for a in asks if len(a)]
+                watched = asks[0] if len(asks) == 1 else np.unique(np.concatenate(asks))
+                states = self.probe(watched)
+                for r in due:
+                    if hasattr(r, "on_states"):
+                        r.on_states(self, step, states)
+        for r in due:
+            if hasattr(r, "on_step"):
+                r.on_step(self, step)
+
+    def request_abort(self, reason: str) -> None:
+        """Stop the run at the next stop-rule check (reporters call this)."""
+        if self.abort_reason is None:
+            self.abort_reason = reason
+        self.lmp.set_internal_variable("abort", 1.0)
+
+    def current_step(self) -> int:
+        return int(self.lmp.get_thermo("step"))
+
+    def run(self) -> dict:
+        """Load until the stop rule, then the post steps.
+
+        Returns
+        -------
+        dict
+            ``stopped_by`` ('stop_rule', 'max_deflection', 'abort'), step counts.
+        """
+        self._install()
+        for r in self.reporters:
+            if hasattr(r, "start"):
+                r.start(self)
+        t0 = time.perf_counter()
+        try:
+            self.lmp.command(f"run {self.plan.max_steps} upto")
+        except Exception as err:
+            raise RunFailedError(f"LAMMPS stopped with an error: {err}") from err
+        t_load = time.perf_counter() - t0
+        stop_step = self.current_step()
+        if self._error is not None:
+            raise RunFailedError(str(self.abort_reason)) from self._error
+        if self.abort_reason is not None:
+            stopped_by = "abort"
+        elif stop_step >= self.plan.max_steps:
+            stopped_by = "max_deflection"
+        else:
+            stopped_by = "stop_rule"
+        post = 0
+        if stopped_by != "abort":
+            self.lmp.command("unfix halt")
+            try:
+                self.lmp.command(f"run {self.plan.post_steps}")
+            except Exception as err:
+                raise RunFailedError(f"LAMMPS stopped with an error: {err}") from err
+            post = self.plan.post_steps
+            if self._error is not None:
+                raise RunFailedError(str(self.abort_reason)) from self._error
+        wall = time.perf_counter() - t0
+        for r in self.reporters:
+            if hasattr(r, "finish"):
+                r.finish(self)
+        return {
+            "stopped_by": stopped_by,
+            "abort_reason": self.abort_reason,
+            "stop_step": stop_step,
+            "steps": self.current_step(),
+            "post_steps": post,
+            "wall_loading_s": t_load,
+            "wall_run_s": wall,
+        }
+
+    def close(self) -> None:
+        try:
+            self.lmp.close()
+        except Exception:  # pragma: no cover - best effort at shutdown
+            pass

@@ -1,0 +1,135 @@
+"""Three-point bending: loader geometry and beam formulas (pure functions, SI).
+
+Internal axes: x along the beam, y through its thickness, z up (the loading
+direction). The two supports and the piston are cylinders along y. As in the
+reference script, their radius is ``height / 15``, the support axes sit
+``support_inset_radii`` radii in from the ends of the specimen's bounding box,
+the piston is at mid-span, and each loader is translated along z until it
+just touches the spheres (gap 0 up to floating point), so the deflection is
+the piston displacement from the first step.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class ThreePointBending:
+    """Loader positions of a three-point bending test.
+
+    Attributes
+    ----------
+    loader_radius : float
+        Radius of the supports and the piston [m].
+    support_x : tuple of float
+        x of the two support axes [m].
+    support_z : tuple of float
+        z of the two support axes [m] (below the beam).
+    piston_x, piston_z : float
+        Axis of the piston at the start [m] (above the beam).
+    y_lo, y_hi : float
+        Extent of the cylinders along y [m] (longer than the beam is thick).
+    span : float
+        Distance between the support axes [m].
+    height, depth : float
+        Beam height H and thickness B used in the strength formula [m].
+    """
+
+    loader_radius: float
+    support_x: tuple[float, float]
+    support_z: tuple[float, float]
+    piston_x: float
+    piston_z: float
+    y_lo: float
+    y_hi: float
+    span: float
+    height: float
+    depth: float
+
+    def flexural_strength(self, load: float) -> float:
+        """Nominal tensile (flexural) strength ``3 P S / (2 B H^2)`` [Pa] for a load P [N]."""
+        return 3.0 * load * self.span / (2.0 * self.depth * self.height**2)
+
+
+def _touching_z(px, pz, pr, x_axis, radius, above: bool) -> float:
+    """z of a cylinder axis at ``x_axis`` that just touches the nearest sphere.
+
+    A sphere (px, pz, pr) constrains the axis to lie at least ``radius + pr``
+    away in the x-z plane; the axis is moved down (supports) or up (piston)
+    from infinity until the first sphere touches it.
+    """
+    reach = radius + pr
+    dx = px - x_axis
+    near = np.abs(dx) < reach
+    if not np.any(near):
+        raise ValueError(f"no sphere within reach of a loader at x = {x_axis:.6g} m")
+    h = np.sqrt(reach[near] ** 2 - dx[near] ** 2)
+    return float(np.max(pz[near] + h)) if above else float(np.min(pz[near] - h))
+
+
+def three_point_bending(
+    positions: np.ndarray,
+    contact_radii: np.ndarray,
+    loader_radius: float | None = None,
+    support_inset_radii: float = 2.0,
+    radii: np.ndarray | None = None,
+) -> ThreePointBending:
+    """Place the supports and the piston around a specimen.
+
+    Parameters
+    ----------
+    positions
+        Sphere centres (N, 3) [m].
+    contact_radii
+        Radii the loaders touch [m].
+    loader_radius
+        Loader radius [m]; ``None`` gives height / 15.
+    support_inset_radii
+        Support axes this many loader radii in from the ends.
+    radii
+        True radii for the bounding box that sets height, span and thickness
+        (as the reference script does); default ``contact_radii``.
+    """
+    r_box = contact_radii if radii is None else radii
+    lo = (positions - r_box[:, None]).min(axis=0)
+    hi = (positions + r_box[:, None]).max(axis=0)
+    length, depth, height = hi - lo
+    rc = height / 15.0 if loader_radius is None else float(loader_radius)
+    x1 = lo[0] + support_inset_radii * rc
+    x2 = hi[0] - support_inset_radii * rc
+    xm = 0.5 * (lo[0] + hi[0])
+    if x2 <= x1:
+        raise ValueError("the supports overlap: the beam is too short for its loaders")
+    px, pz, pr = positions[:, 0], positions[:, 2], contact_radii
+    z1 = _touching_z(px, pz, pr, x1, rc, above=False)
+    z2 = _touching_z(px, pz, pr, x2, rc, above=False)
+    zp = _touching_z(px, pz, pr, xm, rc, above=True)
+    margin = 0.1 * depth
+    return ThreePointBending(
+        loader_radius=float(rc),
+        support_x=(float(x1), float(x2)),
+        support_z=(z1, z2),
+        piston_x=float(xm),
+        piston_z=zp,
+        y_lo=float(lo[1] - margin),
+        y_hi=float(hi[1] + margin),
+        span=float(x2 - x1),
+        height=float(height),
+        depth=float(depth),
+    )
+
+
+def flexural_period(span: float, height: float, young: float, density: float) -> float:
+    """First flexural period of a simply supported beam [s].
+
+    Euler-Bernoulli: ``T1 = 2 S^2 sqrt(12) / (pi H vp)`` with ``vp = sqrt(E / rho)``.
+    It sets the smoothing window of the stop rule; the bonded assembly is
+    softer than ``E`` suggests, so this is an estimate (the reference used
+    ``2.1 S^2 / (H vp)``, 5 % shorter).
+    """
+    vp = math.sqrt(young / density)
+    return 2.0 * span**2 * math.sqrt(12.0) / (math.pi * height * vp)

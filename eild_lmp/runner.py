@@ -1,0 +1,306 @@
+"""Running a scene: specimen -> deck -> LAMMPS -> run directory.
+
+:func:`run_scene` is what ``eild-lmp run`` does; :func:`write_deck_dir` is
+``eild-lmp deck``. Under ``mpirun -np N`` every rank calls :func:`run_scene`:
+rank 0 checks the output, builds the specimen and writes the files; all ranks
+run LAMMPS together; rank 0 writes the results.
+"""
+
+from __future__ import annotations
+
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from . import __version__
+from . import lammps_runtime as rt
+from .deck import DeckFiles, write_deck
+from .engine import Engine
+from .errors import EildError, RunFailedError
+from .plan import RunPlan, make_plan
+from .reporters import BpmModeClassifier, BreakLog, Progress, StabilityGuard
+from .rundir import (
+    RunDirectory,
+    clear_for_writing,
+    prepare_output,
+    write_csv,
+    write_json,
+    write_scene,
+)
+from .scene import Scene
+from .specimen import Specimen, build_specimen
+from .summary import break_results, cumulative_modes, load_results
+
+
+def _collective(fn, comm):
+    """Run ``fn`` on rank 0 and broadcast its result; re-raise its error on every rank."""
+    result, err = None, None
+    if comm.Get_rank() == 0:
+        try:
+            result = fn()
+        except EildError as e:
+            err = e
+    err = comm.bcast(err, root=0)
+    if err is not None:
+        raise err
+    return comm.bcast(result, root=0)
+
+
+def write_outputs_of_specimen(rd: RunDirectory, scene: Scene, specimen: Specimen, plan: RunPlan) -> DeckFiles:
+    """The inputs part of a run directory: scene, particles, bonds, deck."""
+    write_scene(rd.scene, scene)
+    write_csv(rd.particles, specimen.particles_frame())
+    write_csv(rd.bonds, specimen.bonds.to_frame())
+    return write_deck(scene, specimen, plan, rd.deck)
+
+
+def write_deck_dir(scene: Scene, out: str | Path, force: bool = False) -> RunDirectory:
+    """Build the specimen and write a deck directory (no simulation).
+
+    Raises
+    ------
+    OutputExistsError
+        ``out`` exists and ``force`` is not set.
+    """
+    rd = prepare_output(out, force)
+    specimen = build_specimen(scene)
+    plan = make_plan(scene, specimen)
+    clear_for_writing(rd, force)
+    write_outputs_of_specimen(rd, scene, specimen, plan)
+    write_json(rd / "deck_info.json", _provenance(scene, specimen, plan, lammps_version=None, n_ranks=0))
+    return rd
+
+
+def _provenance(scene: Scene, specimen: Specimen, plan: RunPlan, lammps_version, n_ranks) -> dict:
+    return {
+        "eild_lmp_version": __version__,
+        "lammps_version": lammps_version,
+        "numpy_version": np.__version__,
+        "python_version": platform.python_version(),
+        "n_ranks": n_ranks,
+        "scene_name": scene.name,
+        "seeds": {"packing": scene.specimen.seed, "alpha": scene.heterogeneity.seed},
+        "n_particles": specimen.n_particles,
+        "n_bonds": specimen.n_bonds,
+        "specimen": specimen.info,
+        "plan": plan.to_dict(),
+    }
+
+
+def _read_raw_load(path: Path) -> pd.DataFrame:
+    data = np.loadtxt(path, comments="#", ndmin=2)
+    cols = ["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken"]
+    df = pd.DataFrame(data, columns=cols)
+    df["step"] = df["step"].astype(np.int64)
+    return df
+
+
+def _breaks_frame(scene: Scene, specimen: Specimen, plan: RunPlan, log: BreakLog, modes) -> pd.DataFrame:
+    steps, bonds, points = log.arrays()
+    b = specimen.bonds
+    fn = np.full(len(bonds), np.nan)
+    fs = np.full(len(bonds), np.nan)
+    sstep = np.full(len(bonds), -1, np.int64)
+    for k, bid in enumerate(bonds):
+        rec = modes.get(int(bid)) if modes else None
+        if rec is not None:
+            _, _, fn[k], fs[k], sstep[k] = rec
+    with np.errstate(invalid="ignore"):
+        tensile_term = fn / b.fn_max[bonds]
+        shear_term = fs / b.fs_max[bonds]
+    mode = np.where(np.isnan(fn), "unknown", np.where(tensile_term >= shear_term, "tensile", "shear"))
+    known = sstep >= 0
+    df = pd.DataFrame(
+        {
+            "step": steps,
+            "time_s": steps * plan.dt,
+            "bond_id": bonds,
+            "id1": b.id1[bonds],
+            "id2": b.id2[bonds],
+            "x_m": points[:, 0],
+            "y_m": points[:, 1],
+            "z_m": points[:, 2],
+            "mode": mode,
+            # the force state of step state_step, the last probe before the break
+            "fn_N": np.where(known, fn, np.nan),
+            "fs_N": np.where(known, fs, np.nan),
+            "state_step": sstep,
+        }
+    )
+    return df.sort_values(["step", "bond_id"], kind="stable").reset_index(drop=True)
+
+
+def run_scene(
+    scene: Scene,
+    out: str | Path,
+    force: bool = False,
+    progress: bool | None = None,
+) -> dict:
+    """Run a scene and write its run directory.
+
+    Parameters
+    ----------
+    scene
+        A validated scene.
+    out
+        Run directory (must not exist or be empty, unless ``force``).
+    force
+        Replace an existing run directory.
+    progress
+        Show a progress bar (default: the scene's ``[output] progress``).
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json`` (on every rank).
+
+    Raises
+    ------
+    InputError
+        Bad input, found before any simulation.
+    RunFailedError
+        The run went unstable or LAMMPS failed; partial outputs and a summary
+        with ``status = "failed"`` are kept.
+    """
+    t_start = time.perf_counter()
+    comm = rt.comm()
+    rank, size = comm.Get_rank(), comm.Get_size()
+    rd = _collective(lambda: prepare_output(out, force), comm)
+
+    def build():
+        specimen = build_specimen(scene)
+        plan = make_plan(scene, specimen)
+        clear_for_writing(rd, force)
+        files = write_outputs_of_specimen(rd, scene, specimen, plan)
+        return specimen, plan, files
+
+    specimen, plan, files = _collective(build, comm)
+    t_setup = time.perf_counter() - t_start
+
+    per_step = plan.bond_law == "bpm_rotational"  # its break modes need the state before the break
+    every = 1 if per_step else plan.record_every
+    eng = Engine(specimen, plan, files.setup, rd.path, log=rd.log, variables={"brk_every": every})
+    breaks = BreakLog()
+    classifier = None
+    if plan.bond_law == "bpm_rotational":
+        classifier = BpmModeClassifier(
+            specimen.bonds.fn_max, specimen.bonds.fs_max, plan.force_sample_every, plan.mode_probe_every
+        )
+    speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
+    guard = StabilityGuard(plan.record_every, speed_limit, plan.dt, plan.dt_critical)
+    show = scene.output.progress if progress is None else progress
+    bar = Progress(plan.record_every, plan.max_steps, enabled=show)
+    eng.attach(*(r for r in (breaks, classifier, guard, bar) if r is not None))
+    if scene.output.dump_every:
+        eng.lmp.command(
+            f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj id type radius x y z vx vy vz"
+        )
+        eng.lmp.command("dump_modify traj sort id")
+
+    status, failure, info = "completed", None, {}
+    try:
+        info = eng.run()
+        if info["stopped_by"] == "abort":
+            status, failure = "failed", info["abort_reason"]
+    except RunFailedError as err:
+        status, failure = "failed", str(err)
+    modes = classifier.gathered(eng) if classifier is not None else None
+    lammps_version = str(eng.lmp.version())
+    eng.close()
+
+    summary = None
+    if rank == 0:
+        summary = _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, size)
+        summary["wall_s"] = time.perf_counter() - t_start
+        summary["wall_setup_s"] = t_setup
+        write_json(rd.summary, summary)
+    summary = comm.bcast(summary, root=0)
+    if status == "failed":
+        raise RunFailedError(f"{failure} (partial outputs kept in {rd.path})")
+    return summary
+
+
+def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, n_ranks) -> dict:
+    raw_load = rd / "load.raw"
+    load = _read_raw_load(raw_load) if raw_load.is_file() else pd.DataFrame(
+        columns=["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken"]
+    )
+    brk = _breaks_frame(scene, specimen, plan, breaks, modes)
+    write_csv(rd.breaks, brk)
+    tens, shear = cumulative_modes(load["step"].to_numpy(), brk)
+    load_csv = pd.DataFrame(
+        {
+            "step": load["step"].astype(np.int64),
+            "time_s": load["time_s"],
+            "deflection_mm": load["deflection_m"] * 1e3,
+            "load_N": load["load_N"],
+            "broken_tensile": tens,
+            "broken_shear": shear,
+            "reaction1_N": load["support1_N"],
+            "reaction2_N": load["support2_N"],
+        }
+    )
+    write_csv(rd.load, load_csv)
+    res = load_results(load_csv, plan.geometry, plan.smooth_records)
+    counts = break_results(brk, res.get("step_at_peak"))
+    lag = (brk["step"] - brk["state_step"]).to_numpy() if len(brk) else np.empty(0)
+    summary = {
+        "status": status,
+        "failure": failure,
+        "scene": scene.name,
+        "n_particles": specimen.n_particles,
+        "n_bonds": specimen.n_bonds,
+        "dt_s": plan.dt,
+        "dt_critical_s": plan.dt_critical,
+        "steps": info.get("steps"),
+        "stopped_by": info.get("stopped_by"),
+        "wall_loading_s": info.get("wall_loading_s"),
+        "wall_run_s": info.get("wall_run_s"),
+        "us_per_particle_step": (
+            1e6 * info["wall_run_s"] / (specimen.n_particles * max(info["steps"], 1))
+            if info.get("wall_run_s") else None
+        ),
+        **res,
+        **counts,
+        "mode_rule": (
+            "bpm_rotational breaks on Fr/Fcr + |Fs|/Fcs >= 1; a break is 'tensile' when Fr/Fcr >= "
+            "|Fs|/Fcs in the last probed force state before the break (state_step in breaks.csv)"
+            if plan.bond_law == "bpm_rotational" else "reported by the bond law"
+        ),
+        "break_state_lag_steps_max": int(lag.max()) if len(lag) else None,
+        "break_state_lag_steps_mean": float(lag.mean()) if len(lag) else None,
+        "span_mm": plan.geometry.span * 1e3,
+        "height_mm": plan.geometry.height * 1e3,
+        "depth_mm": plan.geometry.depth * 1e3,
+        **_provenance(scene, specimen, plan, lammps_version, n_ranks),
+    }
+    return summary
+
+
+def format_summary(s: dict) -> str:
+    """A one-screen human summary of ``summary.json``."""
+
+    def f(key, fmt="{:.4g}", unit=""):
+        v = s.get(key)
+        return "n/a" if v is None else (fmt.format(v) + unit)
+
+    lines = [
+        f"scene {s.get('scene')}: {s.get('status')}"
+        + (f" ({s.get('failure')})" if s.get("failure") else f", stopped by {s.get('stopped_by')}"),
+        f"  specimen      {s.get('n_particles')} spheres, {s.get('n_bonds')} bonds, span {f('span_mm')} mm",
+        f"  time step     {f('dt_s')} s ({f('dt_s', '{:.3g}')} / critical {f('dt_critical_s', '{:.3g}')} s), {s.get('steps')} steps",
+        f"  peak load     {f('peak_load_N', '{:.2f}', ' N')} raw at {f('deflection_at_peak_mm', '{:.4f}', ' mm')}; "
+        f"{f('peak_load_smoothed_N', '{:.2f}', ' N')} smoothed",
+        f"  strength      {f('tensile_strength_MPa', '{:.3f}', ' MPa')} (3PS/2BH^2, raw peak)",
+        f"  broken bonds  {s.get('broken_tensile')} tensile, {s.get('broken_shear')} shear "
+        f"({s.get('broken_tensile_at_peak')} / {s.get('broken_shear_at_peak')} at the peak)",
+        f"  wall time     {f('wall_s', '{:.1f}', ' s')} on {s.get('n_ranks')} rank(s), "
+        f"{f('us_per_particle_step', '{:.3g}')} us per particle-step",
+    ]
+    return "\n".join(lines)
+
+
+__all__ = ["run_scene", "write_deck_dir", "format_summary"]

@@ -1,0 +1,390 @@
+"""The scene file: a validated description of one fracture test.
+
+A scene is a TOML file with the sections ``[specimen]``, ``[material]``,
+``[heterogeneity]``, ``[loading]`` (with ``[loading.stop]``), ``[solver]``,
+``[ae]`` and ``[output]``. User-facing quantities carry their unit in the key
+name (``length_mm``, ``young_GPa``, ...); everything inside the package is SI.
+
+:func:`load_scene` reads and validates a scene. Unknown keys, missing required
+keys, wrong types and out-of-range values raise :class:`~eild_lmp.errors.InputError`
+naming every offending key, before any work is done. Relative paths are
+resolved against the directory of the scene file.
+
+Coordinates inside eild-lmp: ``x`` is the beam axis (length), ``y`` the
+thickness (depth) and ``z`` the loading direction (height); the piston moves
+towards ``-z``.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+from pydantic import (
+    BaseModel,
+    BeforeValidator,
+    ConfigDict,
+    Field,
+    NonNegativeInt,
+    PositiveFloat,
+    PositiveInt,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+
+from .errors import InputError
+
+Axis = Literal["height", "length", "depth"]
+#: internal axis index of each beam direction
+AXIS_INDEX = {"length": 0, "depth": 1, "height": 2}
+
+
+def _inf_or_positive(value: Any) -> Any:
+    """Accept ``inf`` as a TOML float or as the string ``"inf"``."""
+    if isinstance(value, str) and value.strip().lower() in ("inf", "infinity", "none"):
+        return math.inf
+    return value
+
+
+ShapeValue = Annotated[float, BeforeValidator(_inf_or_positive), Field(gt=0)]
+Auto = Literal["auto"]
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+class SpecimenConfig(_Section):
+    """Geometry and packing of the bonded specimen (lengths in mm)."""
+
+    length_mm: PositiveFloat = Field(description="beam length along its axis [mm]")
+    height_mm: PositiveFloat = Field(description="beam height, the loading direction [mm]")
+    depth_mm: PositiveFloat = Field(description="beam thickness [mm]")
+    radius_min_mm: PositiveFloat = Field(description="smallest sphere radius [mm]")
+    radius_max_mm: PositiveFloat = Field(description="largest sphere radius [mm]")
+    seed: NonNegativeInt = Field(1, description="seed of the packing generator")
+    packing_fraction: Union[Auto, Annotated[float, Field(gt=0.05, lt=0.74)]] = Field(
+        "auto",
+        description="solid fraction of the generated packing; 'auto' = 0.97 of the "
+        "estimated jamming fraction of this box",
+    )
+    packing_file: Path | None = Field(
+        None, description="Yade x_y_z_r text packing (m) that replaces generation"
+    )
+    packing_axes: tuple[Axis, Axis, Axis] = Field(
+        ("height", "length", "depth"),
+        description="beam direction of the file's x, y and z columns",
+    )
+    max_overlap_fraction: float = Field(
+        0.01,
+        ge=0,
+        lt=0.5,
+        description="largest overlap (fraction of R1+R2) accepted in a packing file",
+    )
+
+    @field_validator("packing_axes")
+    @classmethod
+    def _distinct_axes(cls, v: tuple[str, str, str]) -> tuple[str, str, str]:
+        if len(set(v)) != 3:
+            raise ValueError(f"must name each of height, length, depth once, got {list(v)}")
+        return v
+
+    @model_validator(mode="after")
+    def _radius_range(self) -> "SpecimenConfig":
+        if self.radius_max_mm < self.radius_min_mm:
+            raise ValueError(
+                f"radius range inverted: radius_min_mm = {self.radius_min_mm} > "
+                f"radius_max_mm = {self.radius_max_mm}"
+            )
+        smallest = min(self.length_mm, self.height_mm, self.depth_mm)
+        if self.packing_file is None and smallest < 2 * self.radius_max_mm:
+            raise ValueError(
+                f"the smallest dimension ({smallest} mm) is less than one sphere "
+                f"diameter (2 x radius_max_mm = {2 * self.radius_max_mm} mm)"
+            )
+        return self
+
+
+class MaterialConfig(_Section):
+    """Micro-parameters of the bonds (paper Table 1 units)."""
+
+    young_GPa: PositiveFloat = Field(description="bond Young's modulus E [GPa]")
+    ks_over_kn: Annotated[float, Field(gt=0, le=10)] = Field(description="ks/kn [-]")
+    friction_deg: Annotated[float, Field(ge=0, lt=90)] = Field(description="friction angle [deg]")
+    cohesion_MPa: Annotated[float, Field(ge=0)] = Field(description="bond cohesion c [MPa]")
+    tensile_MPa: PositiveFloat = Field(description="bond tensile strength t [MPa]")
+    density_kg_m3: PositiveFloat = Field(description="particle density [kg/m3]")
+    interaction_range: Annotated[float, Field(ge=1.0)] = Field(
+        description="gamma_int: pairs closer than gamma_int*(Ra+Rb) are bonded"
+    )
+
+
+class HeterogeneityConfig(_Section):
+    """Per-bond cross-section factor alpha_w (Weibull, EILD, or a file)."""
+
+    weibull_shape: ShapeValue | None = Field(
+        None, description="Weibull shape of alpha_w; inf = homogeneous (alpha_w = 1)"
+    )
+    weibull_scale: PositiveFloat = Field(1.0, description="Weibull scale of alpha_w")
+    cutoff_min: Annotated[float, Field(ge=0)] = Field(0.1, description="alpha_w clamp low")
+    cutoff_max: PositiveFloat = Field(10.0, description="alpha_w clamp high")
+    seed: NonNegativeInt = Field(12345, description="seed of the alpha_w generator")
+    alpha_file: Path | None = Field(None, description="'id1 id2 alpha' file fixing alpha_w")
+    eild: Path | None = Field(None, description="eild.json from `eild-lmp eild`")
+    sampling: Literal["weibull", "empirical"] = Field(
+        "weibull",
+        description="'empirical' draws alpha_w from the measured edge lengths / mean",
+    )
+    area_rule: Literal["radius", "area"] = Field(
+        "radius",
+        description="'radius': A = pi (alpha r_min)^2 (Yade); 'area': A = alpha pi r_min^2 (paper eq. 12)",
+    )
+
+    @model_validator(mode="after")
+    def _one_source(self) -> "HeterogeneityConfig":
+        sources = [
+            name
+            for name, v in (
+                ("weibull_shape", self.weibull_shape),
+                ("alpha_file", self.alpha_file),
+                ("eild", self.eild),
+            )
+            if v is not None
+        ]
+        if not sources:
+            raise ValueError("give one of weibull_shape (a number or \"inf\"), alpha_file or eild")
+        if len(sources) > 1:
+            raise ValueError(f"give only one of weibull_shape, alpha_file, eild (got {sources})")
+        if self.sampling == "empirical" and self.eild is None:
+            raise ValueError("sampling = \"empirical\" needs eild = \"path/eild.json\"")
+        if self.cutoff_max <= self.cutoff_min:
+            raise ValueError(
+                f"cutoffs inverted: cutoff_min = {self.cutoff_min} >= cutoff_max = {self.cutoff_max}"
+            )
+        return self
+
+
+class StopConfig(_Section):
+    """When the loading stops."""
+
+    post_peak_fraction: Annotated[float, Field(gt=0, lt=1)] = Field(
+        0.5, description="stop when the smoothed load falls below this fraction of its peak"
+    )
+    smoothing_window_ms: Union[Auto, PositiveFloat] = Field(
+        "auto", description="trailing moving-average window [ms]; auto = first flexural period"
+    )
+    persist_records: PositiveInt = Field(5, description="consecutive records below the threshold")
+    min_breaks: NonNegativeInt = Field(1, description="bonds that must have broken before stopping")
+    max_deflection_mm: Union[Auto, PositiveFloat] = Field(
+        "auto", description="hard stop at this piston travel [mm]; auto = height/40"
+    )
+    post_steps: Union[Auto, NonNegativeInt] = Field(
+        "auto", description="steps run after the stop to close AE windows; auto = 2 windows"
+    )
+
+
+class LoadingConfig(_Section):
+    """The test and its loaders."""
+
+    test: Literal["three_point_bending"]
+    piston_velocity_m_s: Annotated[float, Field(gt=0, le=100)] = Field(
+        description="piston speed [m/s]"
+    )
+    loader_radius_mm: Union[Auto, PositiveFloat] = Field(
+        "auto", description="radius of the supports and piston [mm]; auto = height/15"
+    )
+    support_inset_radii: Annotated[float, Field(ge=1)] = Field(
+        2.0, description="support axes this many loader radii in from the beam ends"
+    )
+    wall_young_GPa: PositiveFloat = Field(80.0, description="loader Young's modulus [GPa]")
+    wall_poisson: Annotated[float, Field(gt=0, lt=0.5)] = Field(0.45, description="loader ks/kn")
+    wall_friction_deg: Annotated[float, Field(ge=0, lt=90)] = Field(
+        45.0, description="loader friction angle; the contact uses min(wall, material)"
+    )
+    stop: StopConfig = StopConfig()
+
+
+class SolverConfig(_Section):
+    """Time integration and the bond law."""
+
+    dt_s: PositiveFloat | None = Field(None, description="fixed time step [s]")
+    timestep_fraction: Annotated[float, Field(gt=0, le=1)] = Field(
+        0.3, description="dt = fraction x critical step, when dt_s is not given"
+    )
+    damping: Annotated[float, Field(ge=0, lt=1)] = Field(
+        0.2, description="local non-viscous (Cundall) damping coefficient"
+    )
+    bond_law: Literal["bpm_rotational", "jcfpm"] = Field("bpm_rotational")
+    record_every: PositiveInt = Field(10, description="load record interval [steps]")
+    force_sample_every: PositiveInt = Field(
+        100, description="bpm_rotational: full bond-force sample interval for break modes [steps]"
+    )
+    mode_probe_every: PositiveInt = Field(
+        10, description="bpm_rotational: at-risk bond probe interval for break modes [steps]"
+    )
+    neighbor_skin_mm: Union[Auto, PositiveFloat] = Field(
+        "auto", description="neighbour-list skin [mm]; auto = 0.1 radius_min"
+    )
+    max_steps: PositiveInt | None = Field(None, description="hard limit on loading steps")
+
+
+class AEConfig(_Section):
+    """In-run sampling for the acoustic-emission analyzer."""
+
+    enabled: bool = True
+    lambda_max: Annotated[float, Field(gt=0, le=20)] = Field(
+        5.0, description="largest lambda the analyzer may be asked for (window = lambda (R1+R2))"
+    )
+
+
+class OutputConfig(_Section):
+    """Optional outputs."""
+
+    dump_every: NonNegativeInt = Field(
+        0, description="LAMMPS 'dump custom' interval for OVITO/MDAnalysis [steps]; 0 = off"
+    )
+    progress: bool = Field(True, description="show a progress bar")
+
+
+class Scene(BaseModel):
+    """A whole, validated scene."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.\-]+$")]
+    description: str = ""
+    specimen: SpecimenConfig
+    material: MaterialConfig
+    heterogeneity: HeterogeneityConfig
+    loading: LoadingConfig
+    solver: SolverConfig = SolverConfig()
+    ae: AEConfig = AEConfig()
+    output: OutputConfig = OutputConfig()
+
+    @model_validator(mode="after")
+    def _interaction_range_limit(self) -> "Scene":
+        rmin, rmax = self.specimen.radius_min_mm, self.specimen.radius_max_mm
+        limit = (rmin + rmax) / rmax
+        if self.material.interaction_range >= limit:
+            raise ValueError(
+                f"[material] interaction_range = {self.material.interaction_range} violates "
+                f"gamma_int < (Rmin+Rmax)/Rmax = {limit:.6g} for radii "
+                f"[{rmin}, {rmax}] mm: a bond could then skip over a whole sphere"
+            )
+        return self
+
+    # ------------------------------------------------------------------ output
+    def to_toml_dict(self) -> dict[str, Any]:
+        """Plain data for writing the resolved scene back as TOML."""
+        data = self.model_dump(mode="json", exclude_none=True)
+        shape = self.heterogeneity.weibull_shape
+        if shape is not None and math.isinf(shape):
+            data["heterogeneity"]["weibull_shape"] = "inf"
+        return data
+
+    def with_updates(self, updates: dict[str, dict[str, Any]]) -> "Scene":
+        """A copy with some section keys replaced, validated again."""
+        data = self.model_dump()
+        for section, values in updates.items():
+            if isinstance(data.get(section), dict):
+                data[section].update(values)
+            else:
+                data[section] = values
+        return _validate(data, "scene")
+
+
+def _format_errors(err: ValidationError) -> str:
+    lines = []
+    for e in err.errors():
+        loc = [str(p) for p in e["loc"]]
+        if loc and loc[0] in Scene.model_fields and len(loc) > 1:
+            key = "[" + ".".join(loc[:-1]) + "] " + loc[-1]
+        else:
+            key = ".".join(loc) if loc else "(scene)"
+        msg = e["msg"]
+        if e["type"] == "missing":
+            msg = "required key is missing"
+        elif e["type"] == "extra_forbidden":
+            msg = "unknown key (check the spelling; see docs/scene.md)"
+        inp = e.get("input")
+        got = "" if e["type"] in ("missing",) or isinstance(inp, dict) else f" (got {inp!r})"
+        lines.append(f"  {key}: {msg}{got}")
+    return "invalid scene:\n" + "\n".join(lines)
+
+
+def _validate(data: dict[str, Any], source: str) -> Scene:
+    try:
+        return Scene.model_validate(data)
+    except ValidationError as err:
+        raise InputError(_format_errors(err), source) from None
+
+
+def _resolve_paths(data: dict[str, Any], base: Path) -> None:
+    for section, key in (
+        ("specimen", "packing_file"),
+        ("heterogeneity", "alpha_file"),
+        ("heterogeneity", "eild"),
+    ):
+        sec = data.get(section)
+        if isinstance(sec, dict) and isinstance(sec.get(key), str):
+            p = Path(sec[key]).expanduser()
+            sec[key] = str(p if p.is_absolute() else (base / p).resolve())
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a scene file.
+
+    Parameters
+    ----------
+    path
+        TOML scene file. Relative paths inside it are taken relative to its
+        directory.
+
+    Returns
+    -------
+    Scene
+        The validated scene with every default filled in.
+
+    Raises
+    ------
+    InputError
+        The file is missing or not TOML, a key is unknown or missing, a value is
+        out of range, or a referenced file does not exist.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"scene file not found: {path}")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(f"not valid TOML: {err}", str(path)) from None
+    except UnicodeDecodeError as err:
+        raise InputError(f"not a text file: {err}", str(path)) from None
+    _resolve_paths(data, path.parent.resolve())
+    scene = _validate(data, str(path))
+    _check_files_exist(scene, str(path))
+    return scene
+
+
+def scene_from_dict(data: dict[str, Any], base: str | Path = ".", source: str = "scene") -> Scene:
+    """Validate a scene given as a dictionary (same rules as :func:`load_scene`)."""
+    import copy
+
+    data = copy.deepcopy(data)
+    _resolve_paths(data, Path(base).resolve())
+    scene = _validate(data, source)
+    _check_files_exist(scene, source)
+    return scene
+
+
+def _check_files_exist(scene: Scene, source: str) -> None:
+    for key, p in (
+        ("[specimen] packing_file", scene.specimen.packing_file),
+        ("[heterogeneity] alpha_file", scene.heterogeneity.alpha_file),
+        ("[heterogeneity] eild", scene.heterogeneity.eild),
+    ):
+        if p is not None and not Path(p).is_file():
+            raise InputError(f"{key}: file not found: {p}", source)

@@ -1,0 +1,65 @@
+"""Shared fixtures. Tests that need LAMMPS run it in-process (serial) or
+through `mpirun -np 2` from the same virtual environment."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+INPUTS = ROOT / "inputs"
+SHARED = ROOT.parent / "shared" / "reference" / "yade"
+SMALL_SCENE = INPUTS / "three_point_bending_small.toml"
+
+
+def bin_path(name: str) -> str:
+    """An executable of this environment (eild-lmp, mpirun, lmp)."""
+    here = Path(sys.executable).parent / name
+    if here.exists():
+        return str(here)
+    found = shutil.which(name)
+    if not found:
+        pytest.skip(f"{name} not found")
+    return found
+
+
+def run_cli(*args, ranks: int = 1, timeout: float = 600, check: bool = True) -> subprocess.CompletedProcess:
+    """Run the eild-lmp command line (optionally under mpirun)."""
+    cmd = [bin_path("eild-lmp"), *map(str, args)]
+    if ranks > 1:
+        cmd = [bin_path("mpirun"), "-np", str(ranks), *cmd]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{cmd} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+@pytest.fixture(scope="session")
+def small_scene():
+    from eild_lmp.scene import load_scene
+
+    return load_scene(SMALL_SCENE)
+
+
+@pytest.fixture(scope="session")
+def small_run(tmp_path_factory):
+    """The embedded default scene run once for the session (serial)."""
+    out = tmp_path_factory.mktemp("runs") / "small"
+    run_cli("run", SMALL_SCENE, "--out", out, "--no-progress")
+    return out
+
+
+@pytest.fixture
+def scene_dict():
+    """The small scene as a dictionary to modify."""
+    import tomllib
+
+    return tomllib.loads(SMALL_SCENE.read_text())
+
+
+def requires_shared():
+    return pytest.mark.skipif(not SHARED.is_dir(), reason="../shared/reference/yade not present")

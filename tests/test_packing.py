@@ -1,0 +1,86 @@
+import numpy as np
+import pytest
+from scipy import stats
+
+from eild_lmp.errors import InputError
+from eild_lmp.packing import (
+    dense_random_packing,
+    estimated_jamming_fraction,
+    max_overlaps,
+    read_packing_file,
+    write_packing_file,
+)
+
+from .conftest import SHARED, requires_shared
+
+BOX = np.array([40e-3, 20e-3, 20e-3])
+RMIN, RMAX = 1.125e-3, 1.875e-3
+
+
+@pytest.fixture(scope="module")
+def packing():
+    return dense_random_packing(BOX, RMIN, RMAX, seed=3)
+
+
+def test_no_overlaps_and_inside_box(packing):
+    pair, wall = max_overlaps(packing.positions, packing.radii, packing.box)
+    assert pair < 0 and wall <= 0
+
+
+def test_dense(packing):
+    # 'auto' asks for 0.97 of the box's estimated jamming fraction
+    assert packing.solid_fraction() > 0.9 * estimated_jamming_fraction(BOX)
+    assert packing.solid_fraction() > 0.5
+
+
+def test_radii_are_uniform(packing):
+    r = (packing.radii - RMIN) / (RMAX - RMIN)
+    assert r.min() >= 0 and r.max() <= 1
+    assert stats.kstest(r, "uniform").pvalue > 0.01
+
+
+def test_reproducible_bit_for_bit(packing):
+    again = dense_random_packing(BOX, RMIN, RMAX, seed=3)
+    assert np.array_equal(again.positions, packing.positions)
+    assert np.array_equal(again.radii, packing.radii)
+    other = dense_random_packing(BOX, RMIN, RMAX, seed=4)
+    assert not np.array_equal(other.radii[:10], packing.radii[:10])
+
+
+def test_too_dense_is_a_clear_error():
+    with pytest.raises(InputError, match="jammed"):
+        dense_random_packing(np.array([15e-3, 15e-3, 15e-3]), RMIN, RMAX, seed=1, packing_fraction=0.7,
+                             max_iterations=300)
+
+
+def test_file_round_trip(packing, tmp_path):
+    p = tmp_path / "pack.txt"
+    write_packing_file(packing, p)
+    back = read_packing_file(p)
+    assert np.allclose(back.positions, packing.positions - (packing.positions - packing.radii[:, None]).min(0),
+                       atol=1e-15)
+    assert np.array_equal(back.radii, packing.radii)
+
+
+@pytest.mark.parametrize(
+    "text, expect",
+    [
+        ("0 0 0 0.001\n0 0 nan 0.001\n", "line 2: non-finite"),
+        ("0 0 0 0.001\n0 0 0.002\n", "line 2: expected 4 numbers"),
+        ("# c\n0 0 0 -1\n0 0 1 1\n", "line 2: radius must be > 0"),
+        ("0 0 0 0.001\n0 0 x 0.001\n", "line 2: not a number"),
+    ],
+)
+def test_bad_packing_lines_are_named(tmp_path, text, expect):
+    p = tmp_path / "bad.txt"
+    p.write_text(text)
+    with pytest.raises(InputError, match=expect):
+        read_packing_file(p)
+
+
+@requires_shared()
+def test_reads_the_shared_yade_packing_in_internal_axes():
+    pk = read_packing_file(SHARED / "small" / "beam_20x60x10.txt")
+    assert pk.n == 260
+    # file x = height, y = length, z = depth -> internal (length, depth, height)
+    assert pk.box == pytest.approx([59.724e-3, 9.965e-3, 19.717e-3], rel=1e-3)

@@ -1,0 +1,105 @@
+"""The embedded default scene, end to end, as a user runs it."""
+
+import json
+import subprocess
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from .conftest import SMALL_SCENE, bin_path, run_cli
+
+LOAD_COLS = ["step", "time_s", "deflection_mm", "load_N", "broken_tensile", "broken_shear"]
+BOND_COLS = ["bond_id", "id1", "id2", "r1_m", "r2_m", "d0_m", "kn_N_m", "ks_N_m", "alpha", "area_m2",
+             "fn_max_N", "fs_max_N"]
+BREAK_COLS = ["step", "time_s", "bond_id", "id1", "id2", "x_m", "y_m", "z_m", "mode", "fn_N", "fs_N"]
+SUMMARY_KEYS = ["n_particles", "n_bonds", "dt_s", "steps", "wall_s", "peak_load_N", "deflection_at_peak_mm",
+                "tensile_strength_MPa", "peak_load_smoothed_N", "broken_tensile", "broken_shear",
+                "lammps_version", "n_ranks", "seeds"]
+
+
+def test_run_directory_contract(small_run):
+    for f in ["scene.toml", "summary.json", "load.csv", "bonds.csv", "breaks.csv", "particles.csv",
+              "log.lammps", "deck/in.eild", "deck/setup.lmp", "deck/specimen.data", "deck/bond_coeffs.lmp"]:
+        assert (small_run / f).is_file(), f
+    assert list(pd.read_csv(small_run / "load.csv").columns[:6]) == LOAD_COLS
+    assert list(pd.read_csv(small_run / "bonds.csv").columns) == BOND_COLS
+    assert list(pd.read_csv(small_run / "breaks.csv").columns[:11]) == BREAK_COLS
+    assert list(pd.read_csv(small_run / "particles.csv").columns) == ["id", "x_m", "y_m", "z_m", "r_m"]
+    s = json.loads((small_run / "summary.json").read_text())
+    for k in SUMMARY_KEYS:
+        assert s.get(k) is not None, k
+    assert s["status"] == "completed" and s["n_ranks"] == 1
+
+
+def test_small_scene_peaks_and_fails(small_run):
+    s = json.loads((small_run / "summary.json").read_text())
+    load = pd.read_csv(small_run / "load.csv")
+    assert s["stopped_by"] == "stop_rule"
+    assert s["peak_load_N"] > 50
+    # after the peak the smoothed load fell below half of its peak: the beam failed
+    from eild_lmp.summary import trailing_mean
+
+    sm = trailing_mean(load["load_N"].to_numpy(), s["plan"]["smooth_records"])
+    assert sm[-1] < 0.5 * s["peak_load_smoothed_N"]
+    assert load["load_N"].iloc[-1] < 0.5 * s["peak_load_N"]
+    assert s["broken_tensile"] + s["broken_shear"] == len(pd.read_csv(small_run / "breaks.csv"))
+    assert s["broken_tensile"] > s["broken_shear"] > 0
+    # the crack runs through the mid-span region, not at the ends
+    br = pd.read_csv(small_run / "breaks.csv")
+    x = br["x_m"].to_numpy()
+    assert abs(np.median(x) - 0.03) < 0.01
+
+
+def test_breaks_are_consistent_with_bonds(small_run):
+    br = pd.read_csv(small_run / "breaks.csv")
+    bonds = pd.read_csv(small_run / "bonds.csv").set_index("bond_id")
+    assert br["bond_id"].is_unique
+    assert np.array_equal(bonds.loc[br["bond_id"], "id1"].to_numpy(), br["id1"].to_numpy())
+    assert set(br["mode"]) <= {"tensile", "shear"}
+    ok = br["fn_N"].notna()
+    assert ok.mean() > 0.9
+    # bpm breaks at Fr/Fcr + Fs/Fcs >= 1: the last state before it is close to that
+    crit = (br.loc[ok, "fn_N"] / bonds.loc[br.loc[ok, "bond_id"], "fn_max_N"].to_numpy()
+            + br.loc[ok, "fs_N"] / bonds.loc[br.loc[ok, "bond_id"], "fs_max_N"].to_numpy())
+    assert np.median(crit) > 0.8 and crit.max() < 1.0
+
+
+def test_plain_lammps_runs_the_deck_identically(small_run, tmp_path):
+    import shutil
+
+    shutil.copytree(small_run / "deck", tmp_path / "deck")
+    proc = subprocess.run([bin_path("lmp"), "-in", "deck/in.eild", "-log", "log.lammps"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr
+    a = np.loadtxt(tmp_path / "load.raw", comments="#")
+    b = np.loadtxt(small_run / "load.raw", comments="#")
+    assert a.shape == b.shape and np.array_equal(a, b)
+    brk = np.loadtxt(tmp_path / "breaks.raw", ndmin=2)
+    assert len(brk) == len(pd.read_csv(small_run / "breaks.csv"))
+
+
+def test_no_overwrite_without_force(small_run):
+    before = (small_run / "summary.json").read_bytes()
+    proc = run_cli("run", SMALL_SCENE, "--out", small_run, "--no-progress", check=False)
+    assert proc.returncode == 2 and "exists" in proc.stderr
+    assert (small_run / "summary.json").read_bytes() == before
+
+
+def test_bad_scene_exit_code_2(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(SMALL_SCENE.read_text().replace("tensile_MPa = 9.0", "tensile_MPa = -9.0"))
+    out = tmp_path / "never"
+    proc = run_cli("run", bad, "--out", out, check=False)
+    assert proc.returncode == 2 and "[material] tensile_MPa" in proc.stderr
+    assert not out.exists()
+
+
+def test_one_and_two_ranks_agree(small_run, tmp_path):
+    run_cli("run", SMALL_SCENE, "--out", tmp_path / "np2", "--no-progress", ranks=2)
+    one = json.loads((small_run / "summary.json").read_text())
+    two = json.loads((tmp_path / "np2" / "summary.json").read_text())
+    assert two["n_ranks"] == 2
+    assert two["peak_load_N"] == pytest.approx(one["peak_load_N"], rel=0.02)
+    # the specimen is bit-identical whatever the rank count
+    assert (tmp_path / "np2" / "bonds.csv").read_bytes() == (small_run / "bonds.csv").read_bytes()

@@ -1,0 +1,103 @@
+import math
+
+import pytest
+
+from eild_lmp.errors import InputError
+from eild_lmp.scene import load_scene, scene_from_dict
+
+from .conftest import INPUTS
+
+
+def test_small_scene_loads_with_defaults(small_scene):
+    s = small_scene
+    assert s.specimen.length_mm == 60 and s.specimen.height_mm == 20 and s.specimen.depth_mm == 10
+    assert s.heterogeneity.weibull_shape == 4.0
+    assert s.heterogeneity.area_rule == "radius"  # Yade's rule is the default
+    assert s.solver.damping == 0.2 and s.loading.stop.post_peak_fraction == 0.5
+    assert s.ae.lambda_max == 5.0
+
+
+def test_every_shipped_scene_is_valid():
+    files = sorted(INPUTS.rglob("*.toml"))
+    assert len(files) >= 2
+    for f in files:
+        load_scene(f)
+
+
+@pytest.mark.parametrize("value", ["inf", math.inf, "Infinity"])
+def test_infinite_shape_spellings(scene_dict, value):
+    scene_dict["heterogeneity"]["weibull_shape"] = value
+    assert math.isinf(scene_from_dict(scene_dict).heterogeneity.weibull_shape)
+
+
+def _error(scene_dict) -> str:
+    with pytest.raises(InputError) as info:
+        scene_from_dict(scene_dict)
+    return str(info.value)
+
+
+def test_unknown_key_is_named(scene_dict):
+    scene_dict["material"]["youngs_GPa"] = 50
+    msg = _error(scene_dict)
+    assert "[material] youngs_GPa" in msg and "unknown key" in msg
+
+
+def test_missing_key_is_named(scene_dict):
+    del scene_dict["material"]["tensile_MPa"]
+    msg = _error(scene_dict)
+    assert "[material] tensile_MPa" in msg and "missing" in msg
+
+
+def test_negative_size(scene_dict):
+    scene_dict["specimen"]["height_mm"] = -20
+    assert "[specimen] height_mm" in _error(scene_dict)
+
+
+def test_inverted_radius_range(scene_dict):
+    scene_dict["specimen"]["radius_min_mm"] = 2.0
+    assert "radius range inverted" in _error(scene_dict)
+
+
+def test_interaction_range_limit(scene_dict):
+    # (Rmin + Rmax)/Rmax = 1.6 for [1.125, 1.875]
+    scene_dict["material"]["interaction_range"] = 1.61
+    msg = _error(scene_dict)
+    assert "interaction_range" in msg and "1.6" in msg
+
+
+def test_shape_must_be_positive(scene_dict):
+    scene_dict["heterogeneity"]["weibull_shape"] = 0
+    assert "[heterogeneity] weibull_shape" in _error(scene_dict)
+
+
+def test_cutoffs_inverted(scene_dict):
+    scene_dict["heterogeneity"]["cutoff_min"] = 5
+    scene_dict["heterogeneity"]["cutoff_max"] = 1
+    assert "cutoffs inverted" in _error(scene_dict)
+
+
+def test_wrong_type(scene_dict):
+    scene_dict["specimen"]["seed"] = "one"
+    assert "[specimen] seed" in _error(scene_dict)
+
+
+def test_missing_file(scene_dict, tmp_path):
+    scene_dict["heterogeneity"] = {"alpha_file": "no_such_file.txt"}
+    with pytest.raises(InputError, match="file not found"):
+        scene_from_dict(scene_dict, base=tmp_path)
+
+
+def test_not_toml(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text("[specimen\nlength_mm = 3")
+    with pytest.raises(InputError, match="not valid TOML"):
+        load_scene(p)
+
+
+def test_resolved_scene_round_trips(small_scene, tmp_path):
+    from eild_lmp.rundir import write_scene
+
+    p = tmp_path / "scene.toml"
+    write_scene(p, small_scene)
+    again = load_scene(p)
+    assert again == small_scene
