@@ -5,7 +5,7 @@ import pytest
 from eild_lmp.errors import InputError
 from eild_lmp.scene import load_scene, scene_from_dict
 
-from .conftest import INPUTS
+from .conftest import INPUTS, SHARED
 
 
 def test_small_scene_loads_with_defaults(small_scene):
@@ -21,6 +21,8 @@ def test_every_shipped_scene_is_valid():
     files = sorted(INPUTS.rglob("*.toml"))
     assert len(files) >= 2
     for f in files:
+        if "shared/reference" in f.read_text() and not SHARED.is_dir():
+            continue  # scenes on the shared Yade reference need ../shared beside the project
         load_scene(f)
 
 
