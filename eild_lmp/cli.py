@@ -36,6 +36,54 @@ def _cmd_deck(args) -> int:
     return 0
 
 
+def _cmd_ae(args) -> int:
+    from .ae.analysis import AEAnalysis
+
+    a = AEAnalysis(args.run_dir, lam=args.lam, cluster=not args.no_cluster, log_base=args.log,
+                   rupture_breaks=args.rupture_breaks).run()
+    paths = a.save(suffix=args.suffix, force=args.force, plots=not args.no_plots)
+    s = a.results.summary
+    b = s.get("b_value", {}).get("aki", {})
+    print(f"{s['n_events']} AE events ({s['n_events_started']} started) from {s['n_breaks']} breaks, "
+          f"lambda {s['lambda']}, {'clustered' if s['clustered'] else 'not clustered'}, magnitudes {s['magnitude_log']}")
+    if s["n_events"]:
+        print(f"  magnitude min/mean/max {s['magnitude_min']:.2f} / {s['magnitude_mean']:.2f} / {s['magnitude_max']:.2f};"
+              f" Aki b = {b.get('b', float('nan')):.3g} (Mc {b.get('mc', float('nan')):.2f}, n {b.get('n')})")
+    for k, v in paths.items():
+        print(f"  {k:10s} {v}")
+    return 0
+
+
+def _cmd_ae_replay(args) -> int:
+    import json
+    from pathlib import Path
+
+    from .ae.replay import match_events, read_yade_moments, replay
+    from .rundir import write_csv, write_json
+
+    out = Path(args.out)
+    report_path = out.with_suffix(".match.json")
+    for p in (out, report_path):
+        if p.exists() and not args.force:
+            raise InputError(f"{p} exists (pass --force to replace it)")
+    data, cat, events = replay(args.replay_dir, args.order, lam=args.lam, cluster=not args.no_cluster,
+                               log_base=args.log)
+    write_csv(out, events)
+    report = {"scene": data.name, "order": args.order, "lambda": data.lam if args.lam is None else args.lam,
+              "events_started": cat.started, "events_written": int(len(events))}
+    if data.moments_file is not None:
+        m = match_events(events, read_yade_moments(data.moments_file), data.dt)
+        report["against_yade"] = m
+        print(f"{data.name} ({args.order} order): {len(events)} events, Yade wrote {m['yade_events']}: "
+              f"{m['matched']} matched, {m['exact']} exact, {m['missed']} missed, {m['extra']} extra, "
+              f"max |dM| {m['max_abs_dM']}")
+    else:
+        print(f"{data.name} ({args.order} order): {len(events)} events (no Yade moments file to compare)")
+    write_json(report_path, report)
+    print(f"  events {out}\n  report {report_path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="eild-lmp",
@@ -56,6 +104,29 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--out", required=True, help="deck directory to create")
     d.add_argument("--force", action="store_true", help="replace an existing deck directory")
     d.set_defaults(func=_cmd_deck)
+
+    def ae_options(q, lam_default, lam_help):
+        q.add_argument("--lambda", dest="lam", type=float, default=lam_default, help=lam_help)
+        q.add_argument("--no-cluster", action="store_true", help="one event per break")
+        q.add_argument("--log", choices=["ln", "log10"], default="ln",
+                       help="magnitude M = (2/3) log(dE) - 3.2: 'ln' as Yade computes, 'log10' as Scholz")
+        q.add_argument("--force", action="store_true", help="replace earlier outputs")
+
+    a = sub.add_parser("ae", help="acoustic-emission events and statistics of a run directory")
+    a.add_argument("run_dir", help="run directory (with [ae] enabled)")
+    ae_options(a, 3.0, "spatial window factor lambda: window lambda (R1+R2) (default 3)")
+    a.add_argument("--rupture-breaks", type=int, default=10, help="breaks that make a rupture event")
+    a.add_argument("--suffix", default="", help="write ae_events_SUFFIX.csv etc. (keep several analyses)")
+    a.add_argument("--no-plots", action="store_true", help="no figures")
+    a.set_defaults(func=_cmd_ae)
+
+    rp = sub.add_parser("ae-replay", help="run the AE analyzer on a Yade replay folder and compare with Yade")
+    rp.add_argument("replay_dir", help="folder with replay.npz, meta.json, moments_*.txt")
+    rp.add_argument("--order", choices=["yade", "natural"], default="yade",
+                    help="'yade': Yade's loop-order view (reproduces Yade); 'natural': one consistent step")
+    rp.add_argument("--out", required=True, help="events CSV to write (a .match.json report goes beside it)")
+    ae_options(rp, None, "spatial window factor lambda (default: the scene's momentRadiusFactor)")
+    rp.set_defaults(func=_cmd_ae_replay)
     return p
 
 

@@ -324,8 +324,11 @@ class Engine:
         try:
             self._dispatch(int(step))
         except BaseException as err:  # a ctypes callback cannot raise: stop the run instead
+            import traceback
+
             self._error = err
-            self.request_abort(f"{type(err).__name__} in a reporter: {err}")
+            self.error_traceback = traceback.format_exc()
+            self.request_abort(f"{type(err).__name__} in a reporter at step {step}: {err}")
 
     def _dispatch(self, step: int) -> None:
         # the callback interval equals the breakage-buffer interval, so no break is missed
@@ -379,7 +382,7 @@ class Engine:
         t_load = time.perf_counter() - t0
         stop_step = self.current_step()
         if self._error is not None:
-            raise RunFailedError(str(self.abort_reason)) from self._error
+            raise RunFailedError(f"{self.abort_reason}\n{self.error_traceback}") from self._error
         if self.abort_reason is not None:
             stopped_by = "abort"
         elif stop_step >= self.plan.max_steps:
@@ -395,7 +398,7 @@ class Engine:
                 raise RunFailedError(f"LAMMPS stopped with an error: {err}") from err
             post = self.plan.post_steps
             if self._error is not None:
-                raise RunFailedError(str(self.abort_reason)) from self._error
+                raise RunFailedError(f"{self.abort_reason}\n{self.error_traceback}") from self._error
         wall = time.perf_counter() - t0
         for r in self.reporters:
             if hasattr(r, "finish"):

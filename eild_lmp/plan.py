@@ -61,7 +61,6 @@ class RunPlan:
     ae_window_steps : int
         Steps recorded after each break, floor(lambda_max 2 r_max / (vp dt)) + 2.
     bond_law : str
-    force_sample_every : int
     """
 
     dt: float
@@ -92,9 +91,6 @@ class RunPlan:
     ae_lambda_max: float
     ae_window_steps: int
     bond_law: str
-    force_sample_every: int
-    mode_probe_every: int
-
     def to_dict(self) -> dict:
         d = asdict(self)
         d["geometry"] = asdict(self.geometry)
@@ -192,6 +188,4 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         ae_lambda_max=float(lam),
         ae_window_steps=ae_window,
         bond_law=sol.bond_law,
-        force_sample_every=int(sol.force_sample_every),
-        mode_probe_every=int(sol.mode_probe_every),
     )

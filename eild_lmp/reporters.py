@@ -13,7 +13,8 @@ import time
 
 import numpy as np
 
-from .engine import BondStates, Breaks, Engine
+from .bpm_force import elastic_state
+from .engine import Breaks, Engine
 
 
 class BreakLog:
@@ -39,87 +40,54 @@ class BreakLog:
         return np.concatenate(self.steps), np.concatenate(self.bonds), np.vstack(self.points)
 
 
-class BpmModeClassifier:
-    """Tensile or shear, by the dominant term of bpm/rotational's combined criterion.
+class BpmBreakState:
+    """The force state that broke each bpm/rotational bond, and its mode.
 
     bpm/rotational breaks a bond when ``Fr/Fcr + |Fs|/Fcs >= 1`` and does not
-    say which term dominated. This reporter samples all bond forces every
-    ``sample_every`` steps; bonds whose criterion is at least ``risk`` are then
-    probed every ``probe_every`` steps (and at every step where a probe runs
-    anyway), so each break is classified from a force state at most
-    ``probe_every`` steps old; ``breaks.csv`` records its step (``state_step``).
+    say which term dominated. At the step of a break the positions and
+    orientations are still those the break was computed from, so the
+    reporter evaluates the bond's elastic force for that state
+    (:func:`eild_lmp.bpm_force.elastic_state`): the mode is the dominant
+    term, exactly, and ``fn_N``/``fs_N`` in ``breaks.csv`` are the force that
+    broke the bond. Nothing is computed in steps without breaks.
 
     Parameters
     ----------
-    fn_max, fs_max
-        Per-bond strengths Fcr, Fcs [N].
-    sample_every
-        Full-sample interval [steps].
-    probe_every
-        Interval at which the at-risk bonds are probed [steps]; they are also
-        probed whenever another reporter's probe runs.
-    risk
-        Criterion value above which a bond is at risk.
+    specimen
+        Bond table (Kr = kn, Ks = ks) and initial positions (reference vectors).
     """
 
     every = 1
 
-    def __init__(
-        self,
-        fn_max: np.ndarray,
-        fs_max: np.ndarray,
-        sample_every: int = 100,
-        probe_every: int = 10,
-        risk: float = 0.5,
-    ):
-        n = len(fn_max)
-        self.fn_max, self.fs_max = fn_max, fs_max
-        self.sample_every = sample_every
-        self.probe_every = probe_every
-        self.risk = risk
-        self.last_fn = np.full(n, np.nan)
-        self.last_fs = np.full(n, np.nan)
-        self.last_step = np.full(n, -1, np.int64)
-        self.at_risk = np.empty(0, np.int64)
+    def __init__(self, specimen):
+        b = specimen.bonds
+        x0 = specimen.packing.positions
+        self.id1, self.id2, self.kn, self.ks = b.id1, b.id2, b.kn, b.ks
+        # LAMMPS stores the reference vector x_low_tag - x_high_tag; id1 < id2
+        self.r0 = x0[b.id1] - x0[b.id2]
         self.records: list[tuple[int, int, float, float, int]] = []  # bond, step, fn, fs, state step
 
-    def _remember(self, states: BondStates, step: int) -> None:
-        self.last_fn[states.bond_id] = states.fn
-        self.last_fs[states.bond_id] = states.fs
-        self.last_step[states.bond_id] = step
-
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
-        for b in breaks.bond_id:
-            if self.last_step[b] >= 0:
-                self.records.append((int(b), step, float(self.last_fn[b]), float(self.last_fs[b]), int(self.last_step[b])))
-
-    def watch(self, eng: Engine, step: int) -> np.ndarray:
-        if step % self.sample_every == 0:
-            states = eng.probe_all()
-            self._remember(states, step)
-            crit = states.fn / self.fn_max[states.bond_id] + states.fs / self.fs_max[states.bond_id]
-            self.at_risk = np.sort(states.bond_id[crit >= self.risk])
-        return self.at_risk if step % self.probe_every == 0 else np.empty(0, np.int64)
-
-    def watch_optional(self, eng: Engine, step: int) -> np.ndarray:
-        return self.at_risk
-
-    def on_states(self, eng: Engine, step: int, states: BondStates) -> None:
-        # every probed bond's state is worth keeping, asked for by us or not
-        if len(states):
-            self._remember(states, step)
+        tag, x = eng.tags_and_positions()
+        q = eng.lmp.numpy.extract_atom("quat", nelem=len(tag), dim=4)
+        order = np.argsort(tag, kind="stable")
+        st = tag[order]
+        b = breaks.bond_id
+        p1 = np.clip(np.searchsorted(st, self.id1[b] + 1), 0, len(st) - 1)
+        p2 = np.clip(np.searchsorted(st, self.id2[b] + 1), 0, len(st) - 1)
+        here = (st[p1] == self.id1[b] + 1) & (st[p2] == self.id2[b] + 1)
+        if not np.any(here):
+            return
+        b, i1, i2 = b[here], order[p1[here]], order[p2[here]]
+        fr, fs = elastic_state(x[i1], x[i2], q[i1], q[i2], self.r0[b], self.kn[b], self.ks[b])
+        self.records += [(int(k), step, float(a), float(c), step) for k, a, c in zip(b, fr, fs)]
 
     def gathered(self, eng: Engine):
-        """All ranks' records on rank 0 (None elsewhere), best state per break."""
+        """All ranks' records on rank 0 (None elsewhere), one per broken bond."""
         parts = eng.comm.gather(self.records, root=0)
         if eng.rank != 0:
             return None
-        best: dict[int, tuple] = {}
-        for rec in (r for p in parts for r in p):
-            b, step, fn, fs, sstep = rec
-            if b not in best or sstep > best[b][4]:
-                best[b] = rec
-        return best
+        return {rec[0]: rec for p in parts for rec in p}
 
 
 class Progress:

@@ -21,7 +21,8 @@ from .deck import DeckFiles, write_deck
 from .engine import Engine
 from .errors import EildError, RunFailedError
 from .plan import RunPlan, make_plan
-from .reporters import BpmModeClassifier, BreakLog, Progress, StabilityGuard
+from .ae.recorder import AERecorder
+from .reporters import BpmBreakState, BreakLog, Progress, StabilityGuard
 from .rundir import (
     RunDirectory,
     clear_for_writing,
@@ -124,7 +125,7 @@ def _breaks_frame(scene: Scene, specimen: Specimen, plan: RunPlan, log: BreakLog
             "y_m": points[:, 1],
             "z_m": points[:, 2],
             "mode": mode,
-            # the force state of step state_step, the last probe before the break
+            # the force that broke the bond (its state in the break step)
             "fn_N": np.where(known, fn, np.nan),
             "fs_N": np.where(known, fs, np.nan),
             "state_step": sstep,
@@ -180,20 +181,20 @@ def run_scene(
     specimen, plan, files = _collective(build, comm)
     t_setup = time.perf_counter() - t_start
 
-    per_step = plan.bond_law == "bpm_rotational"  # its break modes need the state before the break
+    # bpm break states (read at the break step) and AE windows need every step
+    per_step = plan.bond_law == "bpm_rotational" or plan.ae_enabled
     every = 1 if per_step else plan.record_every
     eng = Engine(specimen, plan, files.setup, rd.path, log=rd.log, variables={"brk_every": every})
     breaks = BreakLog()
     classifier = None
     if plan.bond_law == "bpm_rotational":
-        classifier = BpmModeClassifier(
-            specimen.bonds.fn_max, specimen.bonds.fs_max, plan.force_sample_every, plan.mode_probe_every
-        )
+        classifier = BpmBreakState(specimen)
+    recorder = AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps) if plan.ae_enabled else None
     speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
     guard = StabilityGuard(plan.record_every, speed_limit, plan.dt, plan.dt_critical)
     show = scene.output.progress if progress is None else progress
     bar = Progress(plan.record_every, plan.max_steps, enabled=show)
-    eng.attach(*(r for r in (breaks, classifier, guard, bar) if r is not None))
+    eng.attach(*(r for r in (breaks, classifier, recorder, guard, bar) if r is not None))
     if scene.output.dump_every:
         eng.lmp.command(
             f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj id type radius x y z vx vy vz"
@@ -208,12 +209,16 @@ def run_scene(
     except RunFailedError as err:
         status, failure = "failed", str(err)
     modes = classifier.gathered(eng) if classifier is not None else None
+    ae_records = recorder.gathered(eng) if recorder is not None else None
     lammps_version = str(eng.lmp.version())
     eng.close()
 
     summary = None
     if rank == 0:
         summary = _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, size)
+        if ae_records is not None:
+            summary["ae_recording"] = recorder.write(rd.ae, *ae_records, vp=plan.vp, dt=plan.dt)
+            summary["ae_recording"]["probed_steps"] = recorder.probed_steps
         summary["wall_s"] = time.perf_counter() - t_start
         summary["wall_setup_s"] = t_setup
         write_json(rd.summary, summary)
@@ -246,7 +251,6 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
     write_csv(rd.load, load_csv)
     res = load_results(load_csv, plan.geometry, plan.smooth_records)
     counts = break_results(brk, res.get("step_at_peak"))
-    lag = (brk["step"] - brk["state_step"]).to_numpy() if len(brk) else np.empty(0)
     summary = {
         "status": status,
         "failure": failure,
@@ -267,11 +271,10 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
         **counts,
         "mode_rule": (
             "bpm_rotational breaks on Fr/Fcr + |Fs|/Fcs >= 1; a break is 'tensile' when Fr/Fcr >= "
-            "|Fs|/Fcs in the last probed force state before the break (state_step in breaks.csv)"
+            "|Fs|/Fcs in the force state that broke it (evaluated at the break step)"
             if plan.bond_law == "bpm_rotational" else "reported by the bond law"
         ),
-        "break_state_lag_steps_max": int(lag.max()) if len(lag) else None,
-        "break_state_lag_steps_mean": float(lag.mean()) if len(lag) else None,
+        "breaks_without_state": int(np.sum(brk["state_step"] < 0)) if len(brk) else 0,
         "span_mm": plan.geometry.span * 1e3,
         "height_mm": plan.geometry.height * 1e3,
         "depth_mm": plan.geometry.depth * 1e3,

@@ -219,12 +219,6 @@ class SolverConfig(_Section):
     )
     bond_law: Literal["bpm_rotational", "jcfpm"] = Field("bpm_rotational")
     record_every: PositiveInt = Field(10, description="load record interval [steps]")
-    force_sample_every: PositiveInt = Field(
-        100, description="bpm_rotational: full bond-force sample interval for break modes [steps]"
-    )
-    mode_probe_every: PositiveInt = Field(
-        10, description="bpm_rotational: at-risk bond probe interval for break modes [steps]"
-    )
     neighbor_skin_mm: Union[Auto, PositiveFloat] = Field(
         "auto", description="neighbour-list skin [mm]; auto = 0.1 radius_min"
     )

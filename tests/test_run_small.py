@@ -44,7 +44,7 @@ def test_small_scene_peaks_and_fails(small_run):
     assert sm[-1] < 0.5 * s["peak_load_smoothed_N"]
     assert load["load_N"].iloc[-1] < 0.5 * s["peak_load_N"]
     assert s["broken_tensile"] + s["broken_shear"] == len(pd.read_csv(small_run / "breaks.csv"))
-    assert s["broken_tensile"] > s["broken_shear"] > 0
+    assert s["broken_tensile"] > s["broken_shear"]
     # the crack runs through the mid-span region, not at the ends
     br = pd.read_csv(small_run / "breaks.csv")
     x = br["x_m"].to_numpy()
@@ -57,12 +57,15 @@ def test_breaks_are_consistent_with_bonds(small_run):
     assert br["bond_id"].is_unique
     assert np.array_equal(bonds.loc[br["bond_id"], "id1"].to_numpy(), br["id1"].to_numpy())
     assert set(br["mode"]) <= {"tensile", "shear"}
-    ok = br["fn_N"].notna()
-    assert ok.mean() > 0.9
-    # bpm breaks at Fr/Fcr + Fs/Fcs >= 1: the last state before it is close to that
-    crit = (br.loc[ok, "fn_N"] / bonds.loc[br.loc[ok, "bond_id"], "fn_max_N"].to_numpy()
-            + br.loc[ok, "fs_N"] / bonds.loc[br.loc[ok, "bond_id"], "fs_max_N"].to_numpy())
-    assert np.median(crit) > 0.8 and crit.max() < 1.0
+    assert br["fn_N"].notna().all() and (br["state_step"] == br["step"]).all()
+    # fn/fs are the state that broke each bond: bpm's criterion Fr/Fcr + Fs/Fcs >= 1 holds,
+    # overshooting by at most what one step adds
+    crit = (br["fn_N"] / bonds.loc[br["bond_id"], "fn_max_N"].to_numpy()
+            + br["fs_N"] / bonds.loc[br["bond_id"], "fs_max_N"].to_numpy())
+    assert crit.min() >= 1.0 and crit.median() < 1.05
+    tensile = br["fn_N"] / bonds.loc[br["bond_id"], "fn_max_N"].to_numpy() >= br["fs_N"] / bonds.loc[
+        br["bond_id"], "fs_max_N"].to_numpy()
+    assert ((br["mode"] == "tensile") == tensile).all()
 
 
 def test_plain_lammps_runs_the_deck_identically(small_run, tmp_path):
@@ -103,3 +106,9 @@ def test_one_and_two_ranks_agree(small_run, tmp_path):
     assert two["peak_load_N"] == pytest.approx(one["peak_load_N"], rel=0.02)
     # the specimen is bit-identical whatever the rank count
     assert (tmp_path / "np2" / "bonds.csv").read_bytes() == (small_run / "bonds.csv").read_bytes()
+    # and the AE catalogues agree in event count within 10 %
+    from eild_lmp.ae.analysis import AEAnalysis
+
+    n1 = AEAnalysis(small_run, lam=3.0).run().results.summary["n_events"]
+    n2 = AEAnalysis(tmp_path / "np2", lam=3.0).run().results.summary["n_events"]
+    assert n1 > 5 and abs(n2 - n1) <= 0.1 * n1

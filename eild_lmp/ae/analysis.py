@@ -1,0 +1,181 @@
+"""The AE analyzer of a run directory.
+
+>>> a = AEAnalysis("runs/small", lam=3.0).run()       # doctest: +SKIP
+>>> a.results.events.head(); a.results.summary["b_value"]   # doctest: +SKIP
+>>> a.save()   # ae_events.csv, ae_summary.json, ae_magnitudes.png, ae_map.png
+
+It reads what the run recorded (``ae/``, ``breaks.csv``, ``bonds.csv``,
+``load.csv``, ``summary.json``) and needs no simulation: any ``lambda`` up to
+the run's ``lambda_max``, with or without clustering, in natural order (see
+:mod:`eild_lmp.ae.tables`).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..errors import InputError, OutputExistsError
+from ..rundir import RunDirectory, write_csv, write_json
+from . import stats
+from .events import detect_events
+from .replay import events_frame
+from .tables import EnergyTable, TableView
+
+EVENT_COLUMNS = ["event_id", "step_start", "step_end", "time_s", "x_m", "y_m", "z_m", "n_breaks", "delta_e_J",
+                 "magnitude", "load_fraction", "pre_peak", "load_fraction_smoothed", "event_number",
+                 "original_bond"]
+
+
+@dataclass
+class Results:
+    events: pd.DataFrame = field(default_factory=pd.DataFrame)
+    summary: dict = field(default_factory=dict)
+
+
+class AEAnalysis:
+    """Clustered AE events and their statistics for one run directory.
+
+    Parameters
+    ----------
+    run_dir
+        A finished run with ``[ae] enabled``.
+    lam
+        Spatial window factor lambda (<= the run's ``lambda_max``).
+    cluster
+        Cluster nearby breaks into events.
+    log_base
+        Magnitude logarithm: ``"ln"`` (Yade) or ``"log10"`` (Scholz).
+    rupture_breaks
+        Events with at least this many breaks count as rupture events.
+    """
+
+    def __init__(self, run_dir, lam: float = 3.0, cluster: bool = True, log_base: str = "ln",
+                 rupture_breaks: int = 10):
+        self.rd = RunDirectory(run_dir)
+        if log_base not in ("ln", "log10"):
+            raise InputError(f"--log must be 'ln' or 'log10', got {log_base!r}")
+        if not lam > 0:
+            raise InputError(f"--lambda must be > 0, got {lam}")
+        self.lam, self.cluster, self.log_base, self.rupture_breaks = float(lam), bool(cluster), log_base, int(rupture_breaks)
+        self.results = Results()
+
+    # ------------------------------------------------------------------ stages
+    def _prepare(self) -> None:
+        rd = self.rd
+        self.run_summary = rd.read_summary()
+        rec_p = rd.ae / "recording.json"
+        if not rec_p.is_file():
+            raise InputError(f"{rd.path} has no AE records (ae/recording.json): was [ae] enabled = false?")
+        self.recording = json.loads(rec_p.read_text())
+        if self.lam > self.recording["lambda_max"] + 1e-12:
+            raise InputError(
+                f"--lambda {self.lam} exceeds the lambda_max = {self.recording['lambda_max']} this run recorded; "
+                "rerun the simulation with a larger [ae] lambda_max"
+            )
+        bonds = pd.read_csv(rd.bonds)
+        brk = pd.read_csv(rd.breaks)
+        brk["radius_sum_m"] = (bonds["r1_m"] + bonds["r2_m"]).to_numpy()[brk["bond_id"].to_numpy()]
+        near = np.load(rd.ae / "nearby.npz")
+        nearby = pd.DataFrame({"break_bond": near["break_bond"], "bond_id": near["bond"],
+                               "x_m": near["cp"][:, 0], "y_m": near["cp"][:, 1], "z_m": near["cp"][:, 2]})
+        e = np.load(rd.ae / "energy.npz")
+        self.view = TableView(brk, nearby, EnergyTable(e["step"], e["bond"], e["energy"]))
+        self.load = pd.read_csv(rd.load)
+
+    def _conclude(self, cat) -> None:
+        s = self.run_summary
+        dt = float(self.recording["dt_s"])
+        ev = events_frame(cat, dt)
+        steps = self.load["step"].to_numpy(float)
+        load = self.load["load_N"].to_numpy(float)
+        from ..summary import trailing_mean
+
+        smooth = trailing_mean(load, int(s["plan"]["smooth_records"]))
+        peak, step_peak = float(s["peak_load_N"]), int(s["step_at_peak"])
+        at = ev["step_start"].to_numpy(float)
+        ev["load_fraction"] = np.interp(at, steps, load) / peak
+        ev["pre_peak"] = ev["step_start"] <= step_peak
+        ev["load_fraction_smoothed"] = np.interp(at, steps, smooth) / float(s["peak_load_smoothed_N"])
+        ev = ev[EVENT_COLUMNS]
+        m = ev["magnitude"].to_numpy()
+        summary = {
+            "lambda": self.lam,
+            "clustered": self.cluster,
+            "order": "natural",
+            "magnitude_log": self.log_base,
+            "magnitude_formula": f"M = (2/3) {'ln' if self.log_base == 'ln' else 'log10'}(dE_max [J]) - 3.2",
+            "n_events": int(len(ev)),
+            "n_events_started": int(cat.started),
+            "n_breaks": int(len(self.view.breaks)),
+            "magnitude_min": float(m.min()) if len(m) else None,
+            "magnitude_mean": float(m.mean()) if len(m) else None,
+            "magnitude_max": float(m.max()) if len(m) else None,
+        }
+        if len(m):
+            mc = stats.completeness_max_curvature(m, 0.1)
+            summary["b_value"] = {
+                "aki": stats.b_value_aki(m, mc, bin_width=0.0),
+                "aki_mc_min": stats.b_value_aki(m, float(m.min()), bin_width=0.0),
+                "lsq_cumulative": stats.b_value_lsq(m, mc, 0.1),
+                "mc_method": "maximum curvature of 0.1-wide magnitude bins (aki, lsq); aki_mc_min uses Mc = min(M)"
+                             " as the Yade reference's analyze_3pb.py",
+            }
+        pre = ev["pre_peak"].to_numpy()
+        summary.update(stats.load_window_fractions(ev["load_fraction"], pre))
+        summary["load_windows_smoothed"] = stats.load_window_fractions(ev["load_fraction_smoothed"], pre)
+        summary["load_windows_note"] = (
+            "frac_* use the raw (oscillating) load at the event's first break, as the paper and the Yade "
+            "reference; load_windows_smoothed uses the smoothed load"
+        )
+        summary.update(stats.ipz_width(ev["x_m"], ev["load_fraction"], pre))
+        summary["rupture"] = stats.rupture_fit(m, ev["n_breaks"], self.rupture_breaks)
+        summary["n_rupture_events"] = summary["rupture"]["n_rupture_events"]
+        summary["run"] = str(self.rd.path)
+        self.results = Results(events=ev.reset_index(drop=True), summary=summary)
+
+    def run(self) -> "AEAnalysis":
+        """Detect the events and compute their statistics."""
+        self._prepare()
+        cat = detect_events(self.view, self.lam, float(self.recording["vp_m_s"]), float(self.recording["dt_s"]),
+                            self.cluster, self.log_base)
+        self._conclude(cat)
+        return self
+
+    # ------------------------------------------------------------------ output
+    def options(self) -> dict:
+        return {"lambda": self.lam, "clustered": self.cluster, "magnitude_log": self.log_base,
+                "rupture_min_breaks": self.rupture_breaks}
+
+    def save(self, suffix: str = "", force: bool = False, plots: bool = True) -> dict[str, Path]:
+        """Write ``ae_events{suffix}.csv``, ``ae_summary{suffix}.json`` and figures.
+
+        An earlier analysis made with other options is not replaced unless
+        ``force`` is set (use a ``suffix`` to keep both).
+        """
+        tag = f"_{suffix}" if suffix else ""
+        paths = {"events": self.rd / f"ae_events{tag}.csv", "summary": self.rd / f"ae_summary{tag}.json"}
+        old = paths["summary"]
+        if old.is_file() and not force:
+            prev = json.loads(old.read_text())
+            prev_opts = {k: prev.get(k) for k in ("lambda", "clustered", "magnitude_log")}
+            prev_opts["rupture_min_breaks"] = prev.get("rupture", {}).get("rupture_min_breaks")
+            if prev_opts != self.options():
+                raise OutputExistsError(
+                    f"{old} holds an analysis with other options {prev_opts}; pass --suffix NAME to keep "
+                    "both, or --force to replace it"
+                )
+        write_csv(paths["events"], self.results.events)
+        write_json(paths["summary"], self.results.summary)
+        if plots and len(self.results.events):
+            from .. import plots as pl
+
+            paths["magnitudes"] = self.rd / f"ae_magnitudes{tag}.png"
+            paths["map"] = self.rd / f"ae_map{tag}.png"
+            pl.save(pl.magnitude_distribution(self.results.events, self.results.summary), paths["magnitudes"])
+            pl.save(pl.ae_map(self.results.events, title=self.run_summary.get("scene", "")), paths["map"])
+        return paths

@@ -1,0 +1,182 @@
+"""In-run recording of what the AE analyzer needs, and nothing more.
+
+For every break the recorder stores the contact points, at the break step, of
+the bonds within ``lambda_max (R1 + R2)`` of it (plus a margin, found on the
+initial contact points with a KD-tree). It clusters breaks into *recording
+groups* as the analyzer would at ``lambda_max`` (a break within
+``lambda_max (R1 + R2)`` of a break of an open group joins it) and keeps each
+group open for ``floor(lambda_max 2 r_max / (vp dt)) + 2`` steps after its last
+break, which is at least any event window at any ``lambda <= lambda_max``. While
+a group is open, the strain energies of its candidate bonds are sampled every
+step; with no open group nothing is probed, so a stretch without breaks costs
+nothing extra. Any clustered event at ``lambda <= lambda_max`` lies inside one
+group, so the analyzer can be re-run with another lambda or without
+clustering on the same records.
+
+Files written into ``RUN_DIR/ae/``: ``nearby.npz`` (break_bond, bond,
+contact point), ``energy.npz`` (step, bond, energy_J) and ``recording.json``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..engine import BondStates, Breaks, Engine
+
+
+@dataclass(eq=False)
+class _Group:
+    points: list[np.ndarray]
+    close: int
+    bonds: set[int] = field(default_factory=set)
+
+
+class AERecorder:
+    """Reporter recording break neighbourhoods and windowed strain energies.
+
+    Parameters
+    ----------
+    specimen
+        The bonded specimen (bond table, initial positions).
+    lambda_max
+        Largest lambda the analyzer may be asked for.
+    window_steps
+        Steps a recording group stays open after its last break.
+    """
+
+    every = 1
+
+    def __init__(self, specimen, lambda_max: float, window_steps: int):
+        b = specimen.bonds
+        self.lam = float(lambda_max)
+        self.window = int(window_steps)
+        self.radius_sum = b.r1 + b.r2
+        self.radii = specimen.packing.radii
+        self.id1, self.id2 = b.id1, b.id2
+        self.margin = 2.0 * float(self.radii.max())  # room for motion since the start
+        self.tree = cKDTree(b.contact_points(specimen.packing.positions))
+        self.groups: list[_Group] = []
+        self.watched = np.empty(0, np.int64)
+        self._is_watched = np.zeros(len(b), bool)
+        self._near: list[np.ndarray] = []
+        self._e_step: list[np.ndarray] = []
+        self._e_bond: list[np.ndarray] = []
+        self._e_val: list[np.ndarray] = []
+        self.samples = 0
+        self.probed_steps = 0
+
+    # ------------------------------------------------------------------ hooks
+    def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
+        for bond, p in zip(breaks.bond_id, breaks.contact_point):
+            r = self.lam * self.radius_sum[bond]
+            cand = np.asarray(self.tree.query_ball_point(p, r + self.margin), dtype=np.int64)
+            cp, ok = self._contact_points_now(eng, cand)
+            cand, cp = cand[ok], cp[ok]
+            self._near.append(np.column_stack([np.full(len(cand), bond), cand, cp]))
+            joined = [g for g in self.groups if g.close >= step and any(np.linalg.norm(q - p) < 1.01 * r + 1e-9
+                                                                        for q in g.points)]
+            merged = _Group(points=[p], close=step + self.window, bonds=set(cand.tolist()) | {int(bond)})
+            for g in joined:
+                merged.points += g.points
+                merged.bonds |= g.bonds
+                self.groups.remove(g)
+            self.groups.append(merged)
+        self._update_watch(step)
+
+    def _contact_points_now(self, eng: Engine, cand: np.ndarray):
+        tag, x = eng.tags_and_positions()
+        order = np.argsort(tag, kind="stable")
+        st = tag[order]
+
+        def where(t):
+            p = np.clip(np.searchsorted(st, t), 0, len(st) - 1)
+            return order[p], st[p] == t
+
+        i1, ok1 = where(self.id1[cand] + 1)
+        i2, ok2 = where(self.id2[cand] + 1)
+        x1, x2 = x[i1], x[i2]
+        d = x2 - x1
+        dist = np.linalg.norm(d, axis=1)
+        r1, r2 = self.radii[self.id1[cand]], self.radii[self.id2[cand]]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cp = x1 + d * ((dist + r1 - r2) / (2 * dist))[:, None]
+        return cp, ok1 & ok2
+
+    def _update_watch(self, step: int) -> None:
+        self.groups = [g for g in self.groups if g.close >= step]
+        if self.groups:
+            w = np.fromiter(set().union(*(g.bonds for g in self.groups)), np.int64)
+            w.sort()
+        else:
+            w = np.empty(0, np.int64)
+        if not np.array_equal(w, self.watched):
+            self._is_watched[self.watched] = False
+            self._is_watched[w] = True
+            self.watched = w
+
+    def watch(self, eng: Engine, step: int) -> np.ndarray:
+        if self.groups and min(g.close for g in self.groups) < step:
+            self._update_watch(step)
+        return self.watched
+
+    def on_states(self, eng: Engine, step: int, states: BondStates) -> None:
+        if not len(self.watched) or not len(states):
+            return
+        keep = self._is_watched[states.bond_id]
+        n = int(keep.sum())
+        if n:
+            self._e_step.append(np.full(n, step, np.int64))
+            self._e_bond.append(states.bond_id[keep])
+            self._e_val.append(states.energy[keep])
+            self.samples += n
+        self.probed_steps += 1
+
+    # ------------------------------------------------------------------ output
+    def gathered(self, eng: Engine):
+        """(nearby, energy) tables of all ranks on rank 0, deduplicated; None elsewhere."""
+        near = np.vstack(self._near) if self._near else np.empty((0, 5))
+        cat = lambda lst, dt_: np.concatenate(lst) if lst else np.empty(0, dt_)  # noqa: E731
+        energy = (cat(self._e_step, np.int64), cat(self._e_bond, np.int64), cat(self._e_val, float))
+        if eng.size > 1:
+            parts = eng.comm.gather((near, energy), root=0)
+            if eng.rank != 0:
+                return None
+            near = np.vstack([p[0] for p in parts])
+            energy = tuple(np.concatenate([p[1][k] for p in parts]) for k in range(3))
+        # one row per (break, bond) and per (step, bond): ghosts give copies
+        _, first = np.unique(near[:, :2].astype(np.int64), axis=0, return_index=True)
+        near = near[np.sort(first)]
+        key = np.column_stack([energy[0], energy[1]])
+        _, first = np.unique(key, axis=0, return_index=True)
+        first = np.sort(first)
+        return near, tuple(e[first] for e in energy)
+
+    def write(self, directory: Path, near, energy, vp: float, dt: float) -> dict:
+        directory.mkdir(parents=True, exist_ok=True)
+        from ..rundir import _atomic
+
+        def savez(path, **arrays):
+            _atomic(path, lambda tmp: np.savez_compressed(open(tmp, "wb"), **arrays))
+
+        savez(directory / "nearby.npz", break_bond=near[:, 0].astype(np.int64), bond=near[:, 1].astype(np.int64),
+              cp=near[:, 2:5])
+        savez(directory / "energy.npz", step=energy[0], bond=energy[1], energy=energy[2])
+        info = {
+            "lambda_max": self.lam,
+            "window_steps": self.window,
+            "candidate_margin_m": self.margin,
+            "vp_m_s": vp,
+            "dt_s": dt,
+            "n_nearby_rows": int(len(near)),
+            "n_energy_samples": int(len(energy[0])),
+            "n_sampled_steps": int(len(np.unique(energy[0]))) if len(energy[0]) else 0,
+        }
+        from ..rundir import write_json
+
+        write_json(directory / "recording.json", info)
+        return info
