@@ -9,6 +9,15 @@ The data flow is one way: scene -> specimen -> deck -> run -> dumps -> analysis 
 
 __version__ = "0.1.0"
 
+import os as _os
+
+# Under mpirun every rank is one process per core: a BLAS thread pool per rank
+# oversubscribes the cores (measured: specimen build 8.7 s instead of 0.7 s on
+# 2 ranks). Must happen before numpy loads OpenBLAS; an explicit user setting wins.
+if any(int(_os.environ.get(k, "1") or 1) > 1 for k in ("PMI_SIZE", "OMPI_COMM_WORLD_SIZE", "MPI_LOCALNRANKS")):
+    for _k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        _os.environ.setdefault(_k, "1")
+
 from .errors import EildError, InputError, OutputExistsError, RunFailedError  # noqa: E402
 from .scene import Scene, load_scene, scene_from_dict  # noqa: E402
 from .specimen import Specimen, build_specimen  # noqa: E402

@@ -84,6 +84,55 @@ def _cmd_ae_replay(args) -> int:
     return 0
 
 
+def _cmd_eild(args) -> int:
+    from .eild.pipeline import EildParameters, run_eild
+
+    thr = args.threshold if args.threshold == "otsu" else float(args.threshold)
+    params = EildParameters(pixel_size_um=args.pixel_size_um, s=args.s, threshold=thr,
+                            watershed=not args.no_watershed, min_area_px=args.min_area_px,
+                            min_distance_px=args.min_distance_px, bright_grains=not args.dark_grains,
+                            labels_input=args.labels, bootstrap=args.bootstrap, seed=args.seed)
+    r = run_eild(args.image, args.out, params, force=args.force)
+    ci = r["shape_ci95"]
+    print(f"{r['n_grains']} grains, {r['n_edges']} edges: Weibull shape {r['shape']:.4g}"
+          + (f" (95 % CI {ci[0]:.3g}-{ci[1]:.3g})" if ci else "")
+          + f", scale {r['scale']:.4g} um, KS {r['ks_statistic']:.3g}")
+    print(f"  outputs in {args.out}: grains.csv edges.csv eild.json overlay.png histogram.png")
+    return 0
+
+
+def _cmd_weibull(args) -> int:
+    import numpy as np
+
+    from .eild.weibull import fit_weibull
+
+    try:
+        data = np.loadtxt(args.file, comments="#", delimiter=args.delimiter, ndmin=2, usecols=[args.column],
+                          skiprows=args.skip)
+    except (OSError, ValueError) as err:
+        raise InputError(f"cannot read column {args.column} of {args.file}: {err}") from None
+    fit = fit_weibull(data[:, 0], bootstrap=args.bootstrap, seed=args.seed)
+    ci = fit.shape_ci95
+    print(f"n {fit.n}  shape {fit.shape:.10g}  scale {fit.scale:.10g}  KS {fit.ks_statistic:.4g}"
+          + (f"  shape 95% CI [{ci[0]:.4g}, {ci[1]:.4g}]" if ci else ""))
+    return 0
+
+
+def _cmd_plot_heterogeneity(args) -> int:
+    from .heterogeneity_plots import heterogeneity_figures
+    from .scene import load_scene
+
+    shapes = [float("inf") if s.strip().lower() == "inf" else float(s) for s in args.shapes.split(",")]
+    for s_ in shapes:
+        if not s_ > 0:
+            raise InputError(f"--shapes must be > 0 or inf, got {s_}")
+    scene = load_scene(args.scene) if args.scene else None
+    paths = heterogeneity_figures(scene, shapes, args.out, force=args.force)
+    for p in paths:
+        print(p)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="eild-lmp",
@@ -127,6 +176,39 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", required=True, help="events CSV to write (a .match.json report goes beside it)")
     ae_options(rp, None, "spatial window factor lambda (default: the scene's momentRadiusFactor)")
     rp.set_defaults(func=_cmd_ae_replay)
+
+    e = sub.add_parser("eild", help="grain edge-interaction lengths of an image and their Weibull fit")
+    e.add_argument("image", help="grayscale PNG/TIFF (bright = grain) or, with --labels, a label image")
+    e.add_argument("--pixel-size-um", type=float, required=True, help="pixel size [um/px]")
+    e.add_argument("--out", required=True, help="output directory")
+    e.add_argument("--s", type=float, default=0.2, help="interaction factor s of eq. 10 (default 0.2)")
+    e.add_argument("--threshold", default="otsu", help="'otsu' or a gray value in [0, 1]")
+    e.add_argument("--no-watershed", action="store_true", help="do not split touching grains")
+    e.add_argument("--min-area-px", type=int, default=30, help="smallest grain [px]")
+    e.add_argument("--min-distance-px", type=int, default=7, help="smallest distance of watershed seeds [px]")
+    e.add_argument("--dark-grains", action="store_true", help="grains are the dark phase")
+    e.add_argument("--labels", action="store_true", help="IMAGE is already a label image")
+    e.add_argument("--bootstrap", type=int, default=1000, help="bootstrap resamples for the shape's CI")
+    e.add_argument("--seed", type=int, default=0, help="bootstrap seed")
+    e.add_argument("--force", action="store_true", help="replace an existing output directory")
+    e.set_defaults(func=_cmd_eild)
+
+    w = sub.add_parser("weibull", help="maximum-likelihood Weibull fit of one column of numbers")
+    w.add_argument("file", help="text file of numbers")
+    w.add_argument("--column", type=int, default=0, help="0-based column (default 0)")
+    w.add_argument("--delimiter", default=None, help="column delimiter (default: whitespace)")
+    w.add_argument("--skip", type=int, default=0, help="header lines to skip")
+    w.add_argument("--bootstrap", type=int, default=1000, help="bootstrap resamples for the shape's CI")
+    w.add_argument("--seed", type=int, default=0)
+    w.set_defaults(func=_cmd_weibull)
+
+    h = sub.add_parser("plot-heterogeneity",
+                       help="figures 3 and 4 of the paper: alpha_w densities and bond tensile strengths")
+    h.add_argument("--scene", default=None, help="scene whose specimen and material to use (default: the small scene)")
+    h.add_argument("--shapes", default="2,4,6,inf", help="Weibull shapes, comma separated")
+    h.add_argument("--out", required=True, help="output directory")
+    h.add_argument("--force", action="store_true", help="replace existing figures")
+    h.set_defaults(func=_cmd_plot_heterogeneity)
     return p
 
 

@@ -212,6 +212,9 @@ def run_scene(
     ae_records = recorder.gathered(eng) if recorder is not None else None
     lammps_version = str(eng.lmp.version())
     eng.close()
+    import resource
+
+    peak_mb = comm.gather(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, root=0)
 
     summary = None
     if rank == 0:
@@ -221,6 +224,7 @@ def run_scene(
             summary["ae_recording"]["probed_steps"] = recorder.probed_steps
         summary["wall_s"] = time.perf_counter() - t_start
         summary["wall_setup_s"] = t_setup
+        summary["memory_peak_mb_per_rank"] = [round(m, 1) for m in peak_mb]
         write_json(rd.summary, summary)
     summary = comm.bcast(summary, root=0)
     if status == "failed":

@@ -1,8 +1,9 @@
 """In-run recording of what the AE analyzer needs, and nothing more.
 
 For every break the recorder stores the contact points, at the break step, of
-the bonds within ``lambda_max (R1 + R2)`` of it (plus a margin, found on the
-initial contact points with a KD-tree). It clusters breaks into *recording
+the bonds within ``lambda_max (R1 + R2)`` of it (found on the initial contact
+points with a KD-tree, widened by twice the largest particle displacement so
+far, which bounds how far any contact point has moved). It clusters breaks into *recording
 groups* as the analyzer would at ``lambda_max`` (a break within
 ``lambda_max (R1 + R2)`` of a break of an open group joins it) and keeps each
 group open for ``floor(lambda_max 2 r_max / (vp dt)) + 2`` steps after its last
@@ -58,8 +59,9 @@ class AERecorder:
         self.radius_sum = b.r1 + b.r2
         self.radii = specimen.packing.radii
         self.id1, self.id2 = b.id1, b.id2
-        self.margin = 2.0 * float(self.radii.max())  # room for motion since the start
-        self.tree = cKDTree(b.contact_points(specimen.packing.positions))
+        self.x0 = specimen.packing.positions
+        self.tree = cKDTree(b.contact_points(self.x0))
+        self.margin_max = 0.0
         self.groups: list[_Group] = []
         self.watched = np.empty(0, np.int64)
         self._is_watched = np.zeros(len(b), bool)
@@ -71,10 +73,25 @@ class AERecorder:
         self.probed_steps = 0
 
     # ------------------------------------------------------------------ hooks
+    def _margin(self, eng: Engine) -> float:
+        """Room for motion since the start: a contact point moves at most the
+        largest particle displacement, so twice it (both ends) bounds the shift."""
+        nlocal, _ = eng.nall()
+        tag = eng.lmp.numpy.extract_atom("id", nelem=nlocal)
+        x = eng.lmp.numpy.extract_atom("x", nelem=nlocal, dim=3)
+        d = float(np.sqrt(np.max(np.sum((x - self.x0[tag - 1]) ** 2, axis=1)))) if nlocal else 0.0
+        if eng.size > 1:
+            from ..lammps_runtime import mpi
+
+            d = eng.comm.allreduce(d, op=mpi().MAX)
+        return 2.0 * d + 1e-9
+
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
+        margin = self._margin(eng)
+        self.margin_max = max(self.margin_max, margin)
         for bond, p in zip(breaks.bond_id, breaks.contact_point):
             r = self.lam * self.radius_sum[bond]
-            cand = np.asarray(self.tree.query_ball_point(p, r + self.margin), dtype=np.int64)
+            cand = np.asarray(self.tree.query_ball_point(p, r + margin), dtype=np.int64)
             cp, ok = self._contact_points_now(eng, cand)
             cand, cp = cand[ok], cp[ok]
             self._near.append(np.column_stack([np.full(len(cand), bond), cand, cp]))
@@ -169,7 +186,7 @@ class AERecorder:
         info = {
             "lambda_max": self.lam,
             "window_steps": self.window,
-            "candidate_margin_m": self.margin,
+            "candidate_margin_max_m": self.margin_max,
             "vp_m_s": vp,
             "dt_s": dt,
             "n_nearby_rows": int(len(near)),

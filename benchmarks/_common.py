@@ -1,0 +1,61 @@
+"""Helpers shared by the benchmark scripts (they print tables; nothing here is a test)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import tomli_w
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+
+
+def scene_variant(scene_file: Path, updates: dict, directory: Path, name: str) -> Path:
+    """A copy of a scene with some keys replaced (paths made absolute)."""
+    import tomllib
+
+    from eild_lmp.scene import load_scene
+
+    data = load_scene(scene_file).to_toml_dict()
+    for section, values in updates.items():
+        if isinstance(values, dict):
+            node = data.setdefault(section, {})
+            for k, v in values.items():
+                if isinstance(v, dict):
+                    node.setdefault(k, {}).update(v)
+                else:
+                    node[k] = v
+        else:
+            data[section] = values
+    data["name"] = name
+    out = directory / f"{name}.toml"
+    out.write_text(tomli_w.dumps(data))
+    tomllib.loads(out.read_text())
+    return out
+
+
+def run(scene: Path, ranks: int = 1, out: Path | None = None) -> dict:
+    """Run a scene through the CLI and return its summary.json."""
+    out = out or Path(tempfile.mkdtemp(prefix="eild_bench_")) / "run"
+    cmd = [str(BIN / "eild-lmp"), "run", str(scene), "--out", str(out), "--no-progress", "--force"]
+    if ranks > 1:
+        cmd = [str(BIN / "mpirun"), "-np", str(ranks)] + cmd
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{cmd} failed:\n{proc.stdout}\n{proc.stderr}")
+    s = json.loads((out / "summary.json").read_text())
+    s["_run_dir"] = str(out)
+    return s
+
+
+def table(rows: list[dict], cols: list[tuple[str, str, str]]) -> str:
+    """Plain-text table: cols = (key, header, format)."""
+    head = " | ".join(h for _, h, _ in cols)
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(" | ".join((f.format(r[k]) if r.get(k) is not None else "n/a") for k, _, f in cols))
+    return "\n".join(lines)
