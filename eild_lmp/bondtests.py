@@ -54,10 +54,12 @@ def pair_break(
     fn_max: float = 20.0,
     fs_max: float = 90.0,
     bond_law: str = "bpm_rotational",
+    tan_phi: float = math.tan(math.radians(19.0)),
     speed: float = 0.01,
     dt: float = 1e-8,
     compression: float = 0.0,
     max_steps: int = 200000,
+    after: int = 0,
 ) -> PairBreak:
     """Move sphere 2 until the bond between two spheres breaks.
 
@@ -65,9 +67,10 @@ def pair_break(
     ----------
     motion
         ``"tension"`` (along the bond), ``"shear"`` (on an arc around sphere 1
-        at constant distance, so the normal force stays 0) or
-        ``"compression_shear"`` (first push sphere 2 by ``compression`` [m] along
-        the bond, then translate it perpendicular to the bond).
+        at constant distance, so the normal force stays 0), ``"translation"``
+        (perpendicular to the bond, which also stretches it a little: Yade's
+        exp3 "shear") or ``"compression_shear"`` (first push sphere 2 by
+        ``compression`` [m] along the bond, then translate it perpendicular to it).
     radius1, radius2, gap
         Geometry [m]; the bond is force-free at the start.
     kn, ks, fn_max, fs_max
@@ -82,13 +85,16 @@ def pair_break(
         Normal pre-displacement for ``compression_shear`` [m].
     max_steps
         Give up after this many steps.
+    after
+        Keep moving and recording this many steps after the break (a broken
+        jcfpm bond stays as a frictional contact in compression).
     """
-    if motion not in ("tension", "shear", "compression_shear"):
+    if motion not in ("tension", "shear", "translation", "compression_shear"):
         raise ValueError(f"unknown motion {motion!r}")
     d0 = radius1 + radius2 + gap
     box = 4 * d0
     n_comp = int(math.ceil(compression / (speed * dt))) if motion == "compression_shear" else 0
-    header, rows, fmt = bond_coeff_table(bond_law, [kn], [ks], [fn_max], [fs_max])
+    header, rows, fmt = bond_coeff_table(bond_law, [kn], [ks], [fn_max], [fs_max], tan_phi)
     with tempfile.TemporaryDirectory(prefix="eild_pair_") as tmp:
         data = Path(tmp) / "pair.data"
         data.write_text(
@@ -110,6 +116,9 @@ def pair_break(
             if motion == "tension":
                 vx, vz = f"{v!r}", "0.0"
                 dx, dz = f"{v!r}*step*dt", "0.0"
+            elif motion == "translation":
+                vx, vz = "0.0", f"{v!r}"
+                dx, dz = "0.0", f"{v!r}*step*dt"
             elif motion == "shear":
                 # on an arc around sphere 1 at constant distance: Fn stays 0
                 w = v / d0
@@ -123,11 +132,16 @@ def pair_break(
                 vz = f"{v!r}*(step>={tc})"
                 dx = f"-{v!r}*dt*(step*(step<{tc})+{tc}*(step>={tc}))"
                 dz = f"{v!r}*dt*(step-{tc})*(step>={tc})"
+            jcfpm = bond_law == "jcfpm"
+            if jcfpm:
+                from .jcfpm_plugin import load_command
+
+                lmp.command(load_command())
             for cmd in (
                 "units si",
                 "atom_style bpm/sphere",
                 "atom_modify map array",
-                "newton on off",
+                "newton on" if jcfpm else "newton on off",
                 f"comm_modify vel yes cutoff {2 * d0!r}",
                 "special_bonds lj 0 1 1 coul 1 1 1",
                 f"read_data {data}",
@@ -142,7 +156,7 @@ def pair_break(
                 f"variable vx equal {vx}",
                 f"variable vz equal {vz}",
                 "fix mv mover move variable v_dx NULL v_dz v_vx NULL v_vz",
-                "compute bl all bond/local dx dy dz b5 b6 b7",
+                "compute bl all bond/local b1 b2 b3" if jcfpm else "compute bl all bond/local dx dy dz b5 b6 b7",
                 "fix hook all external pf/callback 1 1",
             ):
                 lmp.command(cmd)
@@ -151,16 +165,21 @@ def pair_break(
             state = {"broke": -1}
 
             def cb(caller, step, nlocal, tag, x, f):
-                if state["broke"] >= 0:
+                if state["broke"] >= 0 and step > state["broke"] + after:
                     return
                 nb = lmp.extract_fix("brk", lm.LMP_STYLE_LOCAL, lm.LMP_SIZE_ROWS)
-                if nb:
+                if nb and state["broke"] < 0:
                     state["broke"] = int(step)
                     return
                 n = lmp.extract_compute("bl", lm.LMP_STYLE_LOCAL, lm.LMP_SIZE_ROWS)
                 if not n:
                     return
-                a = np.array(lmp.numpy.extract_compute("bl", lm.LMP_STYLE_LOCAL, lm.LMP_TYPE_ARRAY)).reshape(-1, 6)[0]
+                a = np.array(lmp.numpy.extract_compute("bl", lm.LMP_STYLE_LOCAL, lm.LMP_TYPE_ARRAY))
+                if jcfpm:  # the bond reports Fn (tension +) and |Fs| itself
+                    fn_, fs_ = a.reshape(-1, 3)[0, :2]
+                    hist.append((int(step), float(fn_), float(fs_)))
+                    return
+                a = a.reshape(-1, 6)[0]
                 d, force = a[:3], a[3:]
                 nrm = d / np.linalg.norm(d)
                 fdot = float(force @ nrm)
@@ -170,7 +189,7 @@ def pair_break(
             lmp.set_fix_external_callback("hook", cb, None)
             chunk = 2000
             done = 0
-            while state["broke"] < 0 and done < max_steps + n_comp:
+            while (state["broke"] < 0 or done < state["broke"] + after + 1) and done < max_steps + n_comp + after:
                 lmp.command(f"run {chunk} pre {'yes' if done == 0 else 'no'} post no")
                 done += chunk
         finally:
@@ -178,4 +197,6 @@ def pair_break(
     h = np.array(hist) if hist else np.empty((0, 3))
     broke = state["broke"] >= 0
     last = h[h[:, 0] < state["broke"]][-1] if broke and len(h) else (h[-1] if len(h) else [np.nan] * 3)
+    if not after and broke:
+        h = h[h[:, 0] < state["broke"]]
     return PairBreak(broke, state["broke"], float(last[1]), float(last[2]), h)

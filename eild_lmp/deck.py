@@ -88,10 +88,18 @@ def write_data_file(path: Path, specimen: Specimen, plan: RunPlan, title: str) -
         )
 
 
-def bond_coeff_table(bond_law: str, kn, ks, fn_max, fs_max) -> tuple[str, np.ndarray, list[str]]:
+def bond_coeff_table(bond_law: str, kn, ks, fn_max, fs_max, tan_phi=None) -> tuple[str, np.ndarray, list[str]]:
     """Header comment, rows and formats of the ``bond_coeff`` lines of a bond law."""
     m = len(kn)
     t = np.arange(1, m + 1)
+    if bond_law == "jcfpm":
+        header = (
+            "# bond_coeff type kn ks Fn_max Fs_max tan_phi   (eild-lmp's bond_style jcfpm)\n"
+            "# kn, ks [N/m]; Fn_max = t A, Fs_max = c A [N]; tan_phi of the friction angle\n"
+        )
+        tp = np.full(m, float(tan_phi)) if np.ndim(tan_phi) == 0 else np.asarray(tan_phi, float)
+        rows = np.column_stack([t, kn, ks, fn_max, fs_max, tp])
+        return header, rows, ["bond_coeff %d"] + ["%.17g"] * 5
     if bond_law == "bpm_rotational":
         header = (
             "# bond_coeff type Kr Ks Kt Kb Fcr Fcs Tct Tcb gnorm gslide groll gtwist\n"
@@ -108,7 +116,7 @@ def bond_coeff_table(bond_law: str, kn, ks, fn_max, fs_max) -> tuple[str, np.nda
 def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
     """Write one ``bond_coeff`` per bond for the chosen bond law."""
     b = specimen.bonds
-    header, rows, fmt = bond_coeff_table(plan.bond_law, b.kn, b.ks, b.fn_max, b.fs_max)
+    header, rows, fmt = bond_coeff_table(plan.bond_law, b.kn, b.ks, b.fn_max, b.fs_max, plan.tan_phi)
     with open(path, "w", encoding="ascii") as f:
         f.write(header)
         np.savetxt(f, rows, fmt=fmt)
@@ -116,12 +124,23 @@ def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
 
 def bond_style_command(bond_law: str, brk_every: str = "${brk_every}") -> str:
     """The ``bond_style`` line of a bond law, with the breakage log ``brk``."""
+    if bond_law == "jcfpm":
+        return f"bond_style      jcfpm store/local brk {brk_every}"
     if bond_law == "bpm_rotational":
         return f"bond_style      bpm/rotational smooth no store/local brk {brk_every} time id1 id2 x y z"
     raise NotImplementedError(f"bond law {bond_law!r}")
 
 
 def _bond_section(plan: RunPlan) -> str:
+    if plan.bond_law == "jcfpm":
+        return f"""\
+# ---- bond law: eild-lmp's bond_style jcfpm (Yade's JCFpm: Fn = kn (d0 - d), incremental
+# shear rotated with the contact, tensile break at Fn_max, Mohr-Coulomb shear break
+# |Fs| > Fs_max + Fn tan(phi)); a broken bond stays as a frictional contact in
+# compression, measured from d0. One bond type per bond. See docs/bond_laws.md.
+{bond_style_command(plan.bond_law)}
+include         ${{deckdir}}/bond_coeffs.lmp
+"""
     if plan.bond_law == "bpm_rotational":
         return f"""\
 # ---- bond law: stock bpm/rotational, brittle (smooth no), one bond type per bond.
@@ -134,15 +153,77 @@ include         ${{deckdir}}/bond_coeffs.lmp
     raise NotImplementedError(plan.bond_law)
 
 
+def _loader_section(plan: RunPlan) -> str:
+    g = plan.geometry
+    head = (f"# ---- loaders along y, radius {g.loader_radius * 1e3:.6g} mm, just touching the beam; span "
+            f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s from step 0.\n")
+    if g.shape == "polygon":
+        common = (f"{_g(g.loader_radius)} {g.segments} 0.0 {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
+                  f"{_g(plan.wall_poisson)} {_g(plan.young)} {_g(plan.poisson)} {_g(plan.wall_mu)}")
+        return head + f"""\
+# {g.segments}-sided prisms with Yade's sphere-facet contact law (fix eild/wall/polygon, plugin)
+variable        pz equal -{_g(plan.piston_velocity)}*step*dt
+fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static
+fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static
+fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}
+# load = force of the spheres on the piston (+z); reactions = force of the supports on the beam
+variable        pload equal f_w_pist[3]
+variable        s1 equal -f_w_sup1[3]
+variable        s2 equal -f_w_sup2[3]
+"""
+    wall = (
+        f"granular hooke {_g(plan.wall_kn)} 0.0 tangential linear_history "
+        f"{_g(plan.wall_kt)} 0.0 {_g(plan.wall_mu)} damping mass_velocity"
+    )
+    return head + f"""\
+variable        pz equal -{_g(plan.piston_velocity)}*step*dt
+region          sup1 cylinder y {_g(g.support_x[0])} {_g(g.support_z[0])} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out units box
+region          sup2 cylinder y {_g(g.support_x[1])} {_g(g.support_z[1])} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out units box
+region          pist cylinder y {_g(g.piston_x)} {_g(g.piston_z)} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out move NULL NULL v_pz units box
+fix             w_sup1 all wall/gran/region {wall} region sup1 contacts
+fix             w_sup2 all wall/gran/region {wall} region sup2 contacts
+fix             w_pist all wall/gran/region {wall} region pist contacts
+# load = force of the spheres on the piston (+z); the `contacts` columns hold the force of each
+# wall on its sphere, hence the signs
+compute         pload_c all reduce sum f_w_pist[4]
+compute         s1_c all reduce sum f_w_sup1[4]
+compute         s2_c all reduce sum f_w_sup2[4]
+variable        pload equal -c_pload_c
+variable        s1 equal c_s1_c
+variable        s2 equal c_s2_c
+"""
+
+
 def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
     """The text of ``setup.lmp``."""
     g = plan.geometry
     re = plan.record_every
     n_bonds = specimen.n_bonds
-    wall = (
-        f"granular hooke {_g(plan.wall_kn)} 0.0 tangential linear_history "
-        f"{_g(plan.wall_kt)} 0.0 {_g(plan.wall_mu)} damping mass_velocity"
-    )
+    jcfpm = plan.bond_law == "jcfpm"
+    plugin = ""
+    if jcfpm or g.shape == "polygon":
+        from .jcfpm_plugin import plugin_path
+
+        plugin = (
+            f"variable        plugin index {plugin_path()}\n"
+            "plugin          load ${plugin}\n"
+        )
+    if jcfpm:
+        newton = "# bonds and pairs newton on: each bond is computed once, by the rank owning its first atom\nnewton          on"
+        special = ("# bonded pairs never meet through the pair style: a broken jcfpm bond is itself the contact\n"
+                   "special_bonds   lj/coul 0 1 1")
+        integrate = "fix             nve all nve/sphere"
+        counts = ("variable        ntens equal f_brk[1]\nvariable        nshear equal f_brk[2]\n"
+                  "variable        broken equal f_brk[1]+f_brk[2]")
+        rec_extra, rec_title = " v_ntens v_nshear", " tensile shear"
+    else:
+        newton = "# bonds stored on both atoms so every rank sees a break; pair contacts newton on\nnewton          on off"
+        special = ("# bonded pairs exchange no pair force; coul 1 keeps them in the neighbour list\n"
+                   "special_bonds   lj 0 1 1 coul 1 1 1")
+        integrate = "fix             nve all nve/bpm/sphere"
+        counts = (f"compute         nbond all nbond/atom\ncompute         nbsum all reduce sum c_nbond\n"
+                  f"variable        broken equal {n_bonds}-c_nbsum/2")
+        rec_extra, rec_title = "", ""
     return f"""\
 # eild-lmp {__version__}: deck of scene '{scene.name}', written {_dt.datetime.now().isoformat(timespec='seconds')}
 # {scene.description}
@@ -152,17 +233,15 @@ def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
 variable        deckdir index deck
 variable        outdir index .
 variable        brk_every index {re}
-
+{plugin}
 units           si
 dimension       3
 boundary        f f f
 atom_style      bpm/sphere
 atom_modify     map array
-# bonds stored on both atoms so every rank sees a break; pair contacts newton on
-newton          on off
+{newton}
 comm_modify     vel yes cutoff {_g(plan.comm_cutoff)}
-# bonded pairs exchange no pair force; coul 1 keeps them in the neighbour list
-special_bonds   lj 0 1 1 coul 1 1 1
+{special}
 read_data       ${{deckdir}}/specimen.data
 neighbor        {_g(plan.skin)} bin
 neigh_modify    every 1 delay 0 check yes
@@ -173,42 +252,31 @@ timestep        {_g(plan.dt)}
 pair_style      granular
 pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_g(plan.contact_kt)} 0.0 {_g(plan.contact_mu)} damping mass_velocity
 
-# ---- loaders: three cylinders along y of radius {g.loader_radius * 1e3:.6g} mm, just touching the beam;
-# span {g.span * 1e3:.6g} mm. The piston moves at {plan.piston_velocity} m/s from step 0.
-variable        pz equal -{_g(plan.piston_velocity)}*step*dt
-region          sup1 cylinder y {_g(g.support_x[0])} {_g(g.support_z[0])} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out units box
-region          sup2 cylinder y {_g(g.support_x[1])} {_g(g.support_z[1])} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out units box
-region          pist cylinder y {_g(g.piston_x)} {_g(g.piston_z)} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out move NULL NULL v_pz units box
-fix             w_sup1 all wall/gran/region {wall} region sup1 contacts
-fix             w_sup2 all wall/gran/region {wall} region sup2 contacts
-fix             w_pist all wall/gran/region {wall} region pist contacts
-
+{_loader_section(plan)}
 # ---- integration with local non-viscous damping on forces and torques (Yade's NewtonIntegrator)
-fix             nve all nve/bpm/sphere
+{integrate}
 fix             damp all damping/cundall {_g(plan.damping)} {_g(plan.damping)}
 
-# ---- measurements: load = force of the spheres on the piston (+z), deflection = piston travel.
-# The `contacts` columns hold the force of each wall on its sphere, hence the signs.
-compute         pload all reduce sum f_w_pist[4]
-compute         s1 all reduce sum f_w_sup1[4]
-compute         s2 all reduce sum f_w_sup2[4]
-compute         nbond all nbond/atom
-compute         nbsum all reduce sum c_nbond
-variable        load equal -c_pload
+# ---- measurements: load on the piston, deflection = piston travel
+{counts}
+variable        load equal v_pload
 variable        defl equal -v_pz
-variable        broken equal {n_bonds}-c_nbsum/2
 variable        t equal time
-fix             rec all ave/time {re} 1 {re} v_t v_defl v_load c_s1 c_s2 v_broken file ${{outdir}}/load.raw title2 "# step time_s deflection_m load_N support1_N support2_N broken"
+fix             rec all ave/time {re} 1 {re} v_t v_defl v_load v_s1 v_s2 v_broken{rec_extra} file ${{outdir}}/load.raw title2 "# step time_s deflection_m load_N support1_N support2_N broken{rec_title}"
 
 # ---- stop rule: the load averaged over {plan.smooth_records} records ({plan.smoothing_window * 1e6:.4g} us,
-# about one flexural period) stays below {plan.stop_fraction} of its peak for {plan.persist_records} records
-# after at least {plan.min_breaks} break(s). `abort` is set by the eild-lmp runner's stability guard.
+# about one flexural period) stays below {plan.stop_fraction} of its peak for {plan.persist_records} records,
+# with at least {plan.min_breaks} break(s) since that peak (a drop without new damage, e.g. while the
+# loaders seat, does not stop the test). `abort` is set by the eild-lmp runner's stability guard.
 fix             smooth all ave/time {re} 1 {re} v_load ave window {plan.smooth_records}
 variable        smfull equal step>={re * plan.smooth_records}
 variable        smgated equal f_smooth*v_smfull
 fix             smpeak all vector {re} v_smgated
 variable        peak equal max(f_smpeak)
-variable        below equal (v_peak>0)&&(f_smooth<{_g(plan.stop_fraction)}*v_peak)&&(v_broken>={plan.min_breaks})
+# broken count when the smoothed load last set its peak (broken bonds only ever increase)
+variable        brkatpk equal v_broken*v_smfull*(f_smooth>=v_peak)
+fix             brkpeak all vector {re} v_brkatpk
+variable        below equal (v_peak>0)&&(f_smooth<{_g(plan.stop_fraction)}*v_peak)&&(v_broken-max(f_brkpeak)>={plan.min_breaks})
 fix             persist all ave/time {re} 1 {re} v_below ave window {plan.persist_records}
 variable        abort internal 0
 variable        stopnow equal (f_persist>0.999)||(v_abort>0)
@@ -222,6 +290,12 @@ thermo_modify   lost error norm no flush yes
 
 def main_script(scene: Scene, plan: RunPlan) -> str:
     """The text of ``in.eild``."""
+    if plan.bond_law == "jcfpm":
+        brk_cols = " ".join(f"f_brk[{k}]" for k in range(1, 10))
+        brk_note = "step id1 id2 x y z (contact point) mode (1 tensile, 2 shear) fn fs"
+    else:
+        brk_cols = " ".join(f"f_brk[{k}]" for k in range(1, 7))
+        brk_note = "step id1 id2 x y z (x y z = centre of mass of the pair)"
     dump = ""
     if scene.output.dump_every:
         dump = (
@@ -232,12 +306,13 @@ def main_script(scene: Scene, plan: RunPlan) -> str:
     return f"""\
 # eild-lmp {__version__}: run the three-point bending test of scene '{scene.name}'.
 # From the run directory:  lmp -in deck/in.eild
-# (or lmp -var deckdir PATH -var outdir PATH -in PATH/in.eild)
+# (or lmp -var deckdir PATH -var outdir PATH -in PATH/in.eild; with bond_style jcfpm
+#  add -var plugin PATH/_jcfpm*.so if the plugin moved)
 variable        deckdir index deck
 include         ${{deckdir}}/setup.lmp
 
-# broken bonds: step id1 id2 x y z (x y z = centre of mass of the pair)
-dump            brk all local ${{brk_every}} ${{outdir}}/breaks.raw f_brk[1] f_brk[2] f_brk[3] f_brk[4] f_brk[5] f_brk[6]
+# broken bonds: {brk_note}
+dump            brk all local ${{brk_every}} ${{outdir}}/breaks.raw {brk_cols}
 dump_modify     brk header no
 {dump}
 # loading until the stop rule, at most {plan.max_steps} steps (maximum deflection)

@@ -50,6 +50,9 @@ class Breaks:
     step: int
     bond_id: np.ndarray
     contact_point: np.ndarray
+    mode: np.ndarray | None = None  # 1 tensile, 2 shear, when the bond law says
+    fn: np.ndarray | None = None  # force state that broke the bond [N], tension +
+    fs: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.bond_id)
@@ -124,7 +127,11 @@ class Engine:
         for k, v in (variables or {}).items():
             args += ["-var", k, str(v)]
         self.lmp = rt.new_lammps(log=log, args=args)
-        self.lmp.file(str(setup_file))
+        try:
+            self.lmp.file(str(setup_file))
+        except Exception as err:  # the lammps module raises a bare Exception
+            self.close()
+            raise RunFailedError(f"LAMMPS could not set up the deck {setup_file}: {err}") from err
         lm = rt.lammps_module()
         self._LOCAL, self._GLOBAL = lm.LMP_STYLE_LOCAL, lm.LMP_STYLE_GLOBAL
         self._ARRAY, self._VECTOR, self._SCALAR = lm.LMP_TYPE_ARRAY, lm.LMP_TYPE_VECTOR, lm.LMP_TYPE_SCALAR
@@ -161,15 +168,15 @@ class Engine:
         self._hook_every = every
 
     def _make_probe(self) -> None:
-        if self.plan.bond_law != "bpm_rotational":
-            raise NotImplementedError(self.plan.bond_law)
         self.lmp.command("group eild_watch empty")
         names = list(self.lmp.available_ids("group"))
         bit = 1 << names.index("eild_watch")
-        # dx dy dz = x1 - x2; b5..b7 = bond force on atom 1 (normal + shear).
+        # bpm/rotational: dx dy dz = x1 - x2, b5..b7 = bond force on atom 1 (normal + shear);
+        # jcfpm: engpot = strain energy, b1 = Fn (tension +), b2 = |Fs|, stored by the bond.
         # These computes run only when extracted, i.e. when a reporter asks.
+        values = "engpot b1 b2" if self.plan.bond_law == "jcfpm" else "dx dy dz b5 b6 b7"
         for cid, group in (("eild_w", "eild_watch"), ("eild_a", "all")):
-            self.lmp.command(f"compute {cid} {group} bond/local dx dy dz b5 b6 b7")
+            self.lmp.command(f"compute {cid} {group} bond/local {values}")
             self.lmp.command(f"compute {cid}t {group} property/local btype")
         self._probe = _Probe(group_bit=bit)
 
@@ -208,14 +215,17 @@ class Engine:
         lib.lammps_extract_fix.restype = ctypes.c_void_p
         p = lib.lammps_extract_fix(self.lmp.lmp, b"brk", self._LOCAL, self._ROWS, 0, 0)
         rows = ctypes.cast(p, ctypes.POINTER(ctypes.c_int))[0] if p else 0
-        local = np.empty((0, 4))
+        jcfpm = self.plan.bond_law == "jcfpm"
+        local = np.empty((0, 7 if jcfpm else 4))
         if rows:
             arr = self.lmp.numpy.extract_fix("brk", self._LOCAL, self._ARRAY, nrow=rows)
-            arr = np.array(arr[:rows], copy=True)  # time id1 id2 x y z
+            arr = np.array(arr[:rows], copy=True)
             t1, t2 = arr[:, 1].astype(np.int64), arr[:, 2].astype(np.int64)
             bid = self.bond_ids(t1, t2)
-            cp = self._contact_points(t1, t2, arr[:, 3:6])
-            local = np.column_stack([bid, cp])
+            if jcfpm:  # step id1 id2 contact point, mode fn fs: all from the bond law
+                local = np.column_stack([bid, arr[:, 3:9]])
+            else:  # step id1 id2 x y z (centre of mass): the contact point is computed here
+                local = np.column_stack([bid, self._contact_points(t1, t2, arr[:, 3:6])])
         if self.size > 1:
             parts = self.comm.allgather(local)
             local = np.vstack(parts) if any(len(p) for p in parts) else local
@@ -223,6 +233,9 @@ class Engine:
             return Breaks(step, np.empty(0, np.int64), np.empty((0, 3)))
         bid = local[:, 0].astype(np.int64)
         uniq, first = np.unique(bid, return_index=True)
+        if jcfpm:
+            rows_ = local[first]
+            return Breaks(step, uniq, rows_[:, 1:4], rows_[:, 4].astype(int), rows_[:, 5], rows_[:, 6])
         return Breaks(step, uniq, local[first, 1:4])
 
     def _contact_points(self, t1, t2, fallback):
@@ -283,7 +296,8 @@ class Engine:
         return np.ctypeslib.as_array(data[0], shape=(rows, ncols))
 
     def _states(self, cid: str, restrict: np.ndarray | None) -> BondStates:
-        arr = self._local(cid.encode(), 6)
+        jcfpm = self.plan.bond_law == "jcfpm"
+        arr = self._local(cid.encode(), 3 if jcfpm else 6)
         rows = len(arr)
         if rows == 0:
             return BondStates.empty()
@@ -295,6 +309,8 @@ class Engine:
             keep = want[bid]
             want[restrict] = False
             arr, bid = arr[keep], bid[keep]
+        if jcfpm:
+            return BondStates(bid, arr[:, 1].copy(), arr[:, 2].copy(), arr[:, 0].copy())
         d = arr[:, 0:3]
         f = arr[:, 3:6]
         inv = 1.0 / np.sqrt(np.einsum("ij,ij->i", d, d))

@@ -49,6 +49,8 @@ class ThreePointBending:
     span: float
     height: float
     depth: float
+    shape: str = "cylinder"
+    segments: int = 0
 
     def flexural_strength(self, load: float) -> float:
         """Nominal tensile (flexural) strength ``3 P S / (2 B H^2)`` [Pa] for a load P [N]."""
@@ -71,12 +73,63 @@ def _touching_z(px, pz, pr, x_axis, radius, above: bool) -> float:
     return float(np.max(pz[near] + h)) if above else float(np.min(pz[near] - h))
 
 
+def polygon_vertices(xc: float, zc: float, radius: float, segments: int, phase: float = 0.0) -> np.ndarray:
+    """Vertices (x, z) of a loader prism: ``(xc + R sin t_k, zc + R cos t_k)``, ``t_k = phase + 2 pi k / n``.
+
+    With phase 0 a vertex points up (+z) and, for an even count, one points down:
+    Yade's facetCylinder axis along the thickness.
+    """
+    t = phase + 2.0 * np.pi * np.arange(segments) / segments
+    return np.column_stack([xc + radius * np.sin(t), zc + radius * np.cos(t)])
+
+
+def polygon_clearance(px, pz, pr, vertices: np.ndarray) -> np.ndarray:
+    """Distance from each sphere surface to a polygon's boundary (negative if overlapping)."""
+    a = vertices
+    b = np.roll(vertices, -1, axis=0)
+    p = np.column_stack([px, pz])
+    best = np.full(len(px), np.inf)
+    for (ax, az), (bx, bz) in zip(a, b):
+        e = np.array([bx - ax, bz - az])
+        t = np.clip(((p[:, 0] - ax) * e[0] + (p[:, 1] - az) * e[1]) / (e @ e), 0.0, 1.0)
+        d = np.hypot(p[:, 0] - (ax + t * e[0]), p[:, 1] - (az + t * e[1]))
+        best = np.minimum(best, d)
+    return best - pr
+
+
+def _touching_z_polygon(px, pz, pr, x_axis, radius, segments, above: bool) -> float:
+    """z of a polygon prism's axis that just touches the nearest sphere (bisection).
+
+    The polygon lies between its inscribed and circumscribed circles, so the
+    answer lies between the touching positions of those two circles.
+    """
+    inner = radius * np.cos(np.pi / segments)
+    z_in = _touching_z(px, pz, pr, x_axis, inner, above)
+    z_out = _touching_z(px, pz, pr, x_axis, radius, above)
+    lo, hi = sorted((z_in, z_out))
+    near = np.abs(px - x_axis) < radius + pr
+    f = lambda z: float(np.min(polygon_clearance(px[near], pz[near], pr[near],  # noqa: E731
+                                                 polygon_vertices(x_axis, z, radius, segments))))
+    # above: clearance grows with z; below: it falls with z
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if (f(mid) > 0) == above:
+            hi = mid
+        else:
+            lo = mid
+        if hi - lo < 1e-15:
+            break
+    return hi if above else lo
+
+
 def three_point_bending(
     positions: np.ndarray,
     contact_radii: np.ndarray,
     loader_radius: float | None = None,
     support_inset_radii: float = 2.0,
     radii: np.ndarray | None = None,
+    shape: str = "cylinder",
+    segments: int = 20,
 ) -> ThreePointBending:
     """Place the supports and the piston around a specimen.
 
@@ -93,6 +146,8 @@ def three_point_bending(
     radii
         True radii for the bounding box that sets height, span and thickness
         (as the reference script does); default ``contact_radii``.
+    shape, segments
+        ``"cylinder"``, or ``"polygon"`` prisms of ``segments`` sides (Yade's facetCylinder).
     """
     r_box = contact_radii if radii is None else radii
     lo = (positions - r_box[:, None]).min(axis=0)
@@ -105,9 +160,15 @@ def three_point_bending(
     if x2 <= x1:
         raise ValueError("the supports overlap: the beam is too short for its loaders")
     px, pz, pr = positions[:, 0], positions[:, 2], contact_radii
-    z1 = _touching_z(px, pz, pr, x1, rc, above=False)
-    z2 = _touching_z(px, pz, pr, x2, rc, above=False)
-    zp = _touching_z(px, pz, pr, xm, rc, above=True)
+    if shape == "polygon":
+        z1 = _touching_z_polygon(px, pz, pr, x1, rc, segments, above=False)
+        z2 = _touching_z_polygon(px, pz, pr, x2, rc, segments, above=False)
+        zp = _touching_z_polygon(px, pz, pr, xm, rc, segments, above=True)
+    else:
+        z1 = _touching_z(px, pz, pr, x1, rc, above=False)
+        z2 = _touching_z(px, pz, pr, x2, rc, above=False)
+        zp = _touching_z(px, pz, pr, xm, rc, above=True)
+    # Yade's facetCylinder is 1.2 times as long as the beam is thick
     margin = 0.1 * depth
     return ThreePointBending(
         loader_radius=float(rc),
@@ -120,6 +181,8 @@ def three_point_bending(
         span=float(x2 - x1),
         height=float(height),
         depth=float(depth),
+        shape=shape,
+        segments=int(segments) if shape == "polygon" else 0,
     )
 
 

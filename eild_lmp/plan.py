@@ -61,6 +61,8 @@ class RunPlan:
     ae_window_steps : int
         Steps recorded after each break, floor(lambda_max 2 r_max / (vp dt)) + 2.
     bond_law : str
+    tan_phi : float
+        tan of the friction angle.
     """
 
     dt: float
@@ -91,6 +93,12 @@ class RunPlan:
     ae_lambda_max: float
     ae_window_steps: int
     bond_law: str
+    tan_phi: float
+    wall_young: float
+    wall_poisson: float
+    young: float
+    poisson: float
+
     def to_dict(self) -> dict:
         d = asdict(self)
         d["geometry"] = asdict(self.geometry)
@@ -114,7 +122,8 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
 
     dt = sol.dt_s if sol.dt_s is not None else sol.timestep_fraction * specimen.dt_critical
     loader_r = None if load.loader_radius_mm == "auto" else load.loader_radius_mm * 1e-3
-    geom = three_point_bending(x, rc, loader_r, load.support_inset_radii, radii=r)
+    geom = three_point_bending(x, rc, loader_r, load.support_inset_radii, radii=r, shape=load.loader_shape,
+                               segments=load.loader_segments)
 
     if stop.smoothing_window_ms == "auto":
         window = flexural_period(geom.span, geom.height, young, rho)
@@ -188,4 +197,9 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         ae_lambda_max=float(lam),
         ae_window_steps=ae_window,
         bond_law=sol.bond_law,
+        tan_phi=float(mu),
+        wall_young=float(e_w),
+        wall_poisson=float(nu_w),
+        young=float(young),
+        poisson=float(nu_s),
     )

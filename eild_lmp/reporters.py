@@ -26,13 +26,25 @@ class BreakLog:
         self.steps: list[np.ndarray] = []
         self.bonds: list[np.ndarray] = []
         self.points: list[np.ndarray] = []
+        self.states: list[np.ndarray] = []  # mode, fn, fs when the bond law reports them
         self.count = 0
 
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
         self.steps.append(np.full(len(breaks), step, np.int64))
         self.bonds.append(breaks.bond_id)
         self.points.append(breaks.contact_point)
+        if breaks.mode is not None:
+            self.states.append(np.column_stack([breaks.mode, breaks.fn, breaks.fs]))
         self.count += len(breaks)
+
+    def law_states(self):
+        """{bond: (bond, step, fn, fs, step, mode)} from the bond law's own reports, or None."""
+        if not self.states:
+            return None
+        steps, bonds, _ = self.arrays()
+        st = np.vstack(self.states)
+        return {int(b): (int(b), int(s), float(r[1]), float(r[2]), int(s), int(r[0]))
+                for b, s, r in zip(bonds, steps, st)}
 
     def arrays(self):
         if not self.bonds:

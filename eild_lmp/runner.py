@@ -93,8 +93,8 @@ def _provenance(scene: Scene, specimen: Specimen, plan: RunPlan, lammps_version,
 
 def _read_raw_load(path: Path) -> pd.DataFrame:
     data = np.loadtxt(path, comments="#", ndmin=2)
-    cols = ["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken"]
-    df = pd.DataFrame(data, columns=cols)
+    cols = ["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken", "tensile", "shear"]
+    df = pd.DataFrame(data, columns=cols[: data.shape[1]])
     df["step"] = df["step"].astype(np.int64)
     return df
 
@@ -108,11 +108,13 @@ def _breaks_frame(scene: Scene, specimen: Specimen, plan: RunPlan, log: BreakLog
     for k, bid in enumerate(bonds):
         rec = modes.get(int(bid)) if modes else None
         if rec is not None:
-            _, _, fn[k], fs[k], sstep[k] = rec
-    with np.errstate(invalid="ignore"):
+            _, _, fn[k], fs[k], sstep[k] = rec[:5]
+    with np.errstate(invalid="ignore", divide="ignore"):
         tensile_term = fn / b.fn_max[bonds]
         shear_term = fs / b.fs_max[bonds]
     mode = np.where(np.isnan(fn), "unknown", np.where(tensile_term >= shear_term, "tensile", "shear"))
+    if modes and len(next(iter(modes.values()))) > 5:  # the bond law said which criterion failed
+        mode = np.array([{1: "tensile", 2: "shear"}[modes[int(k)][5]] for k in bonds], dtype=object)
     known = sstep >= 0
     df = pd.DataFrame(
         {
@@ -189,7 +191,8 @@ def run_scene(
     classifier = None
     if plan.bond_law == "bpm_rotational":
         classifier = BpmBreakState(specimen)
-    recorder = AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps) if plan.ae_enabled else None
+    recorder = (AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, rd.ae)
+                if plan.ae_enabled else None)
     speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
     guard = StabilityGuard(plan.record_every, speed_limit, plan.dt, plan.dt_critical)
     show = scene.output.progress if progress is None else progress
@@ -208,8 +211,8 @@ def run_scene(
             status, failure = "failed", info["abort_reason"]
     except RunFailedError as err:
         status, failure = "failed", str(err)
-    modes = classifier.gathered(eng) if classifier is not None else None
-    ae_records = recorder.gathered(eng) if recorder is not None else None
+    modes = classifier.gathered(eng) if classifier is not None else breaks.law_states()
+    ae_nearby = recorder.gathered_nearby(eng) if recorder is not None else None
     lammps_version = str(eng.lmp.version())
     eng.close()
     import resource
@@ -219,9 +222,8 @@ def run_scene(
     summary = None
     if rank == 0:
         summary = _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, size)
-        if ae_records is not None:
-            summary["ae_recording"] = recorder.write(rd.ae, *ae_records, vp=plan.vp, dt=plan.dt)
-            summary["ae_recording"]["probed_steps"] = recorder.probed_steps
+        if ae_nearby is not None:
+            summary["ae_recording"] = recorder.write(rd.ae, ae_nearby, vp=plan.vp, dt=plan.dt)
         summary["wall_s"] = time.perf_counter() - t_start
         summary["wall_setup_s"] = t_setup
         summary["memory_peak_mb_per_rank"] = [round(m, 1) for m in peak_mb]
@@ -276,7 +278,9 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
         "mode_rule": (
             "bpm_rotational breaks on Fr/Fcr + |Fs|/Fcs >= 1; a break is 'tensile' when Fr/Fcr >= "
             "|Fs|/Fcs in the force state that broke it (evaluated at the break step)"
-            if plan.bond_law == "bpm_rotational" else "reported by the bond law"
+            if plan.bond_law == "bpm_rotational"
+            else "reported by jcfpm: tensile when the stretch exceeds Fn_max/kn, shear when "
+            "|Fs| > Fs_max + Fn tan(phi) (Mohr-Coulomb), as Yade's JCFpm"
         ),
         "breaks_without_state": int(np.sum(brk["state_step"] < 0)) if len(brk) else 0,
         "span_mm": plan.geometry.span * 1e3,

@@ -177,7 +177,7 @@ class StopConfig(_Section):
         "auto", description="trailing moving-average window [ms]; auto = first flexural period"
     )
     persist_records: PositiveInt = Field(5, description="consecutive records below the threshold")
-    min_breaks: NonNegativeInt = Field(1, description="bonds that must have broken before stopping")
+    min_breaks: NonNegativeInt = Field(1, description="bonds that must have broken since the smoothed peak")
     max_deflection_mm: Union[Auto, PositiveFloat] = Field(
         "auto", description="hard stop at this piston travel [mm]; auto = height/40"
     )
@@ -198,6 +198,14 @@ class LoadingConfig(_Section):
     )
     support_inset_radii: Annotated[float, Field(ge=1)] = Field(
         2.0, description="support axes this many loader radii in from the beam ends"
+    )
+    loader_shape: Literal["cylinder", "polygon"] = Field(
+        "cylinder",
+        description="'cylinder': smooth LAMMPS region walls; 'polygon': prisms of loader_segments sides "
+        "with Yade's sphere-facet contact law, as Yade's facetCylinder (needs the compiled plugin)",
+    )
+    loader_segments: Annotated[int, Field(ge=3, le=720)] = Field(
+        20, description="sides of the polygonal loaders (Yade's facetCylinder default: 20)"
     )
     wall_young_GPa: PositiveFloat = Field(80.0, description="loader Young's modulus [GPa]")
     wall_poisson: Annotated[float, Field(gt=0, lt=0.5)] = Field(0.45, description="loader ks/kn")

@@ -178,6 +178,9 @@ def build_specimen(scene: Scene) -> Specimen:
     packing = _packing_for(scene)
     source = str(scene.specimen.packing_file or "generated packing")
     shrink, overlap_info = _contact_shrink(packing, scene.specimen.max_overlap_fraction, source)
+    if scene.solver.bond_law == "jcfpm":
+        # jcfpm keeps broken bonds as contacts measured from d0: overlaps release no push
+        shrink = 1.0
     i, j, d0 = find_bonds(packing.positions, packing.radii, mat.interaction_range)
     if len(i) == 0:
         raise InputError("no bonds: no two spheres are within interaction_range", source)

@@ -53,6 +53,31 @@ def small_run(tmp_path_factory):
     return out
 
 
+def scene_variant(tmp_dir, updates: dict, name: str):
+    """The small scene with some keys replaced, written as a scene file."""
+    import tomllib
+
+    import tomli_w
+
+    data = tomllib.loads(SMALL_SCENE.read_text())
+    for section, values in updates.items():
+        data.setdefault(section, {}).update(values)
+    data["name"] = name
+    path = tmp_dir / f"{name}.toml"
+    path.write_text(tomli_w.dumps(data))
+    return path
+
+
+@pytest.fixture(scope="session")
+def small_bpm_run(tmp_path_factory):
+    """The small scene with the stock bpm/rotational law, run once for the session."""
+    d = tmp_path_factory.mktemp("runs_bpm")
+    scene = scene_variant(d, {"solver": {"bond_law": "bpm_rotational"}}, "small_bpm")
+    out = d / "small_bpm"
+    run_cli("run", scene, "--out", out, "--no-progress")
+    return out
+
+
 @pytest.fixture
 def scene_dict():
     """The small scene as a dictionary to modify."""

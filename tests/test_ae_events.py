@@ -24,7 +24,7 @@ def make_view(breaks, nearby, energy_fn, steps):
     broken_at = {k: s for s, k, _ in breaks}
     es = [(s, j, energy_fn(s, j)) for s in steps for j in bonds if broken_at.get(j, 1 << 60) > s]
     e = pd.DataFrame(es, columns=["step", "bond_id", "energy_J"])
-    return TableView(b, nb, EnergyTable(e["step"], e["bond_id"], e["energy_J"]))
+    return TableView(b, nb, EnergyTable.from_samples(e["step"], e["bond_id"], e["energy_J"]))
 
 
 def run(view, **kw):

@@ -7,7 +7,8 @@ from eild_lmp import lammps_runtime as rt
 from eild_lmp.bpm_force import elastic_state
 
 
-def test_matches_lammps_on_a_loaded_beam(small_run, tmp_path):
+def test_matches_lammps_on_a_loaded_beam(small_bpm_run, tmp_path):
+    small_run = small_bpm_run
     bonds = pd.read_csv(small_run / "bonds.csv")
     x0 = pd.read_csv(small_run / "particles.csv")[["x_m", "y_m", "z_m"]].to_numpy()
     lmp = rt.new_lammps(world=rt.mpi().COMM_SELF,

@@ -10,14 +10,20 @@ from eild_lmp.specimen import build_specimen
 
 
 @pytest.fixture(scope="module")
-def deck(small_scene, tmp_path_factory):
+def bpm_scene(small_scene):
+    return small_scene.with_updates({"solver": {"bond_law": "bpm_rotational"}})
+
+
+@pytest.fixture(scope="module")
+def deck(bpm_scene, tmp_path_factory):
     out = tmp_path_factory.mktemp("deck") / "small"
-    write_deck_dir(small_scene, out)
+    write_deck_dir(bpm_scene, out)
     return out
 
 
-def test_coefficients_and_topology_read_back_exactly(small_scene, deck, tmp_path):
-    spec = build_specimen(small_scene)
+def test_coefficients_and_topology_read_back_exactly(bpm_scene, deck, tmp_path):
+    """bpm/rotational: the per-type arrays in a binary restart are the exact doubles."""
+    spec = build_specimen(bpm_scene)
     lmp = rt.new_lammps(world=rt.mpi().COMM_SELF, args=["-var", "deckdir", str(deck / "deck"),
                                                           "-var", "outdir", str(tmp_path)])
     try:
@@ -48,6 +54,7 @@ def test_deck_is_human_readable(deck):
     setup = (deck / "deck" / "setup.lmp").read_text()
     main = (deck / "deck" / "in.eild").read_text()
     assert "bpm/rotational smooth no" in setup and "damping/cundall 0.2 0.2" in setup
+    assert "plugin" not in setup  # the stock law needs no plugin
     assert "include         ${deckdir}/setup.lmp" in main and "run " in main
     coeff_lines = [l for l in (deck / "deck" / "bond_coeffs.lmp").read_text().splitlines() if l.startswith("bond_coeff")]
     spec_bonds = sum(1 for _ in open(deck / "bonds.csv")) - 1

@@ -58,6 +58,19 @@ def test_breaks_are_consistent_with_bonds(small_run):
     assert np.array_equal(bonds.loc[br["bond_id"], "id1"].to_numpy(), br["id1"].to_numpy())
     assert set(br["mode"]) <= {"tensile", "shear"}
     assert br["fn_N"].notna().all() and (br["state_step"] == br["step"]).all()
+    # jcfpm reports the force that broke each bond: tensile beyond Fn_max, shear beyond
+    # Mohr-Coulomb Fs_max + Fn tan(phi) (Fn < 0 in tension)
+    b = bonds.loc[br["bond_id"]]
+    t = br["mode"].to_numpy() == "tensile"
+    assert np.all(br["fn_N"].to_numpy()[t] > b["fn_max_N"].to_numpy()[t])
+    tan = np.tan(np.radians(19.0))
+    assert np.all(br["fs_N"].to_numpy()[~t] > b["fs_max_N"].to_numpy()[~t] - br["fn_N"].to_numpy()[~t] * tan)
+
+
+def test_bpm_break_states(small_bpm_run):
+    br = pd.read_csv(small_bpm_run / "breaks.csv")
+    bonds = pd.read_csv(small_bpm_run / "bonds.csv").set_index("bond_id")
+    assert br["fn_N"].notna().all() and (br["state_step"] == br["step"]).all()
     # fn/fs are the state that broke each bond: bpm's criterion Fr/Fcr + Fs/Fcs >= 1 holds,
     # overshooting by at most what one step adds
     crit = (br["fn_N"] / bonds.loc[br["bond_id"], "fn_max_N"].to_numpy()
@@ -66,6 +79,16 @@ def test_breaks_are_consistent_with_bonds(small_run):
     tensile = br["fn_N"] / bonds.loc[br["bond_id"], "fn_max_N"].to_numpy() >= br["fs_N"] / bonds.loc[
         br["bond_id"], "fs_max_N"].to_numpy()
     assert ((br["mode"] == "tensile") == tensile).all()
+
+
+def test_bpm_one_and_two_ranks_agree(small_bpm_run, tmp_path):
+    scene = tmp_path / "small_bpm.toml"
+    scene.write_text((small_bpm_run / "scene.toml").read_text())
+    run_cli("run", scene, "--out", tmp_path / "np2", "--no-progress", ranks=2)
+    one = json.loads((small_bpm_run / "summary.json").read_text())
+    two = json.loads((tmp_path / "np2" / "summary.json").read_text())
+    assert two["n_ranks"] == 2
+    assert two["peak_load_N"] == pytest.approx(one["peak_load_N"], rel=0.02)
 
 
 def test_plain_lammps_runs_the_deck_identically(small_run, tmp_path):
@@ -106,9 +129,12 @@ def test_one_and_two_ranks_agree(small_run, tmp_path):
     assert two["peak_load_N"] == pytest.approx(one["peak_load_N"], rel=0.02)
     # the specimen is bit-identical whatever the rank count
     assert (tmp_path / "np2" / "bonds.csv").read_bytes() == (small_run / "bonds.csv").read_bytes()
-    # and the AE catalogues agree in event count within 10 %
+    # the AE catalogues up to the peak agree within 10 % in event count (after the peak the
+    # dynamic fracture amplifies floating-point differences; the medium-beam comparison of
+    # the whole catalogue is in test_reproducibility.py)
     from eild_lmp.ae.analysis import AEAnalysis
 
-    n1 = AEAnalysis(small_run, lam=3.0).run().results.summary["n_events"]
-    n2 = AEAnalysis(tmp_path / "np2", lam=3.0).run().results.summary["n_events"]
+    e1 = AEAnalysis(small_run, lam=3.0).run().results.events
+    e2 = AEAnalysis(tmp_path / "np2", lam=3.0).run().results.events
+    n1, n2 = int(e1["pre_peak"].sum()), int(e2["pre_peak"].sum())
     assert n1 > 5 and abs(n2 - n1) <= 0.1 * n1

@@ -83,8 +83,8 @@ class AEAnalysis:
         near = np.load(rd.ae / "nearby.npz")
         nearby = pd.DataFrame({"break_bond": near["break_bond"], "bond_id": near["bond"],
                                "x_m": near["cp"][:, 0], "y_m": near["cp"][:, 1], "z_m": near["cp"][:, 2]})
-        e = np.load(rd.ae / "energy.npz")
-        self.view = TableView(brk, nearby, EnergyTable(e["step"], e["bond"], e["energy"]))
+        chunks = sorted(rd.ae.glob("energy_*.npz"))
+        self.view = TableView(brk, nearby, EnergyTable.from_chunks(chunks))
         self.load = pd.read_csv(rd.load)
 
     def _conclude(self, cat) -> None:

@@ -15,7 +15,9 @@ group, so the analyzer can be re-run with another lambda or without
 clustering on the same records.
 
 Files written into ``RUN_DIR/ae/``: ``nearby.npz`` (break_bond, bond,
-contact point), ``energy.npz`` (step, bond, energy_J) and ``recording.json``.
+contact point), ``energy_NNNNN.npz`` chunks (see :meth:`AERecorder.flush`),
+written every ``flush_every`` steps so memory stays bounded and a killed run
+keeps what was flushed, and ``recording.json``.
 """
 
 from __future__ import annotations
@@ -52,7 +54,7 @@ class AERecorder:
 
     every = 1
 
-    def __init__(self, specimen, lambda_max: float, window_steps: int):
+    def __init__(self, specimen, lambda_max: float, window_steps: int, directory: Path | None = None):
         b = specimen.bonds
         self.lam = float(lambda_max)
         self.window = int(window_steps)
@@ -66,11 +68,14 @@ class AERecorder:
         self.watched = np.empty(0, np.int64)
         self._is_watched = np.zeros(len(b), bool)
         self._near: list[np.ndarray] = []
-        self._e_step: list[np.ndarray] = []
-        self._e_bond: list[np.ndarray] = []
-        self._e_val: list[np.ndarray] = []
-        self.samples = 0
+        self._buf: list[tuple[int, np.ndarray, np.ndarray]] = []  # step, bonds, energies (this rank)
+        self.samples = 0  # on this rank
+        self.samples_written = 0  # all ranks, counted on rank 0
         self.probed_steps = 0
+        self.directory = Path(directory) if directory is not None else None
+        self.flush_every = 2000
+        self._chunks = 0
+        self._last_set: np.ndarray | None = None
 
     # ------------------------------------------------------------------ hooks
     def _margin(self, eng: Engine) -> float:
@@ -145,55 +150,102 @@ class AERecorder:
         if not len(self.watched) or not len(states):
             return
         keep = self._is_watched[states.bond_id]
-        n = int(keep.sum())
-        if n:
-            self._e_step.append(np.full(n, step, np.int64))
-            self._e_bond.append(states.bond_id[keep])
-            self._e_val.append(states.energy[keep])
-            self.samples += n
+        if keep.any():
+            b, e = states.bond_id[keep], states.energy[keep]
+            order = np.argsort(b, kind="stable")
+            self._buf.append((step, b[order], e[order]))
+            self.samples += int(keep.sum())
         self.probed_steps += 1
 
-    # ------------------------------------------------------------------ output
-    def gathered(self, eng: Engine):
-        """(nearby, energy) tables of all ranks on rank 0, deduplicated; None elsewhere."""
-        near = np.vstack(self._near) if self._near else np.empty((0, 5))
-        cat = lambda lst, dt_: np.concatenate(lst) if lst else np.empty(0, dt_)  # noqa: E731
-        energy = (cat(self._e_step, np.int64), cat(self._e_bond, np.int64), cat(self._e_val, float))
-        if eng.size > 1:
-            parts = eng.comm.gather((near, energy), root=0)
-            if eng.rank != 0:
-                return None
-            near = np.vstack([p[0] for p in parts])
-            energy = tuple(np.concatenate([p[1][k] for p in parts]) for k in range(3))
-        # one row per (break, bond) and per (step, bond): ghosts give copies
-        _, first = np.unique(near[:, :2].astype(np.int64), axis=0, return_index=True)
-        near = near[np.sort(first)]
-        key = np.column_stack([energy[0], energy[1]])
-        _, first = np.unique(key, axis=0, return_index=True)
-        first = np.sort(first)
-        return near, tuple(e[first] for e in energy)
+    def on_step(self, eng: Engine, step: int) -> None:
+        # collective: every rank reaches the same steps
+        if self.directory is not None and step % self.flush_every == 0 and step > 0:
+            self.flush(eng)
 
-    def write(self, directory: Path, near, energy, vp: float, dt: float) -> dict:
-        directory.mkdir(parents=True, exist_ok=True)
+    # ------------------------------------------------------------------ output
+    def start(self, eng: Engine) -> None:
+        if self.directory is not None and eng.rank == 0:
+            self.directory.mkdir(parents=True, exist_ok=True)
+
+    def flush(self, eng: Engine) -> None:
+        """Write the buffered energy samples of all ranks as one chunk (collective).
+
+        Chunk format (``ae/energy_NNNNN.npz``): ``step`` (int32, sampled steps),
+        ``set_index`` (int32, for each step the index of its bond set),
+        ``sets``/``set_offsets`` (the distinct sorted bond sets) and ``energy``
+        (float64, each step's block in its set's order). A step's watched set
+        changes only when recording groups open or close, so this costs about
+        8 bytes per sample.
+        """
+        buf = self._buf
+        self._buf = []
+        parts = eng.comm.gather(buf, root=0) if eng.size > 1 else [buf]
+        if eng.rank != 0:
+            return
+        by_step: dict[int, list] = {}
+        for part in parts:
+            for step, b, e in part:
+                by_step.setdefault(step, []).append((b, e))
+        if not by_step:
+            return
+        steps, set_idx, sets, energy = [], [], [], []
+        for step in sorted(by_step):
+            pieces = by_step[step]
+            b = np.concatenate([p[0] for p in pieces])
+            e = np.concatenate([p[1] for p in pieces])
+            b, first = np.unique(b, return_index=True)  # ghost copies under MPI
+            e = e[first]
+            if self._last_set is None or not np.array_equal(b, self._last_set):
+                sets.append(b.astype(np.int32))
+                self._last_set = b
+            steps.append(step)
+            set_idx.append(len(sets) - 1)
+            energy.append(e)
+        offsets = np.concatenate([[0], np.cumsum([len(x) for x in sets])])
         from ..rundir import _atomic
 
-        def savez(path, **arrays):
-            _atomic(path, lambda tmp: np.savez_compressed(open(tmp, "wb"), **arrays))
+        self.samples_written += sum(len(e) for e in energy)
+        path = self.directory / f"energy_{self._chunks:05d}.npz"
+        arrays = dict(step=np.asarray(steps, np.int32), set_index=np.asarray(set_idx, np.int32),
+                      sets=np.concatenate(sets), set_offsets=offsets.astype(np.int64),
+                      energy=np.concatenate(energy))
+        _atomic(path, lambda tmp: np.savez(open(tmp, "wb"), **arrays))
+        self._chunks += 1
+        # a chunk may start with a set equal to the last one of the previous chunk: fine
 
-        savez(directory / "nearby.npz", break_bond=near[:, 0].astype(np.int64), bond=near[:, 1].astype(np.int64),
-              cp=near[:, 2:5])
-        savez(directory / "energy.npz", step=energy[0], bond=energy[1], energy=energy[2])
+    def finish(self, eng: Engine) -> None:
+        if self.directory is not None:
+            self.flush(eng)
+
+    def gathered_nearby(self, eng: Engine):
+        """The nearby table of all ranks on rank 0, one row per (break, bond); None elsewhere."""
+        near = np.vstack(self._near) if self._near else np.empty((0, 5))
+        if eng.size > 1:
+            parts = eng.comm.gather(near, root=0)
+            if eng.rank != 0:
+                return None
+            near = np.vstack(parts)
+        _, first = np.unique(near[:, :2].astype(np.int64), axis=0, return_index=True)
+        return near[np.sort(first)]
+
+    def write(self, directory: Path, near, vp: float, dt: float) -> dict:
+        """Write ``nearby.npz`` and ``recording.json`` (rank 0, after :meth:`finish`)."""
+        from ..rundir import _atomic, write_json
+
+        directory.mkdir(parents=True, exist_ok=True)
+        _atomic(directory / "nearby.npz", lambda tmp: np.savez(open(tmp, "wb"),
+                break_bond=near[:, 0].astype(np.int64), bond=near[:, 1].astype(np.int64), cp=near[:, 2:5]))
         info = {
+            "format": "energy_NNNNN.npz chunks: step, set_index, sets, set_offsets, energy",
             "lambda_max": self.lam,
             "window_steps": self.window,
             "candidate_margin_max_m": self.margin_max,
             "vp_m_s": vp,
             "dt_s": dt,
             "n_nearby_rows": int(len(near)),
-            "n_energy_samples": int(len(energy[0])),
-            "n_sampled_steps": int(len(np.unique(energy[0]))) if len(energy[0]) else 0,
+            "n_energy_samples": int(self.samples_written),
+            "n_chunks": int(self._chunks),
+            "probed_steps": int(self.probed_steps),
         }
-        from ..rundir import write_json
-
         write_json(directory / "recording.json", info)
         return info

@@ -30,18 +30,63 @@ from .events import View
 
 
 class EnergyTable:
-    """Fast lookup of sampled energies by (step, bond)."""
+    """Sampled strain energies by (step, bond), in the recorder's set layout.
 
-    def __init__(self, step: np.ndarray, bond: np.ndarray, energy: np.ndarray):
-        step = np.asarray(step, np.int64)
-        bond = np.asarray(bond, np.int64)
+    Each sampled step points to a sorted bond set; its energies are stored in
+    that set's order (see :meth:`eild_lmp.ae.recorder.AERecorder.flush`).
+    """
+
+    def __init__(self, steps, set_index, sets, set_offsets, energy):
+        self.steps = np.asarray(steps, np.int64)
+        self.set_index = np.asarray(set_index, np.int64)
+        self.sets = np.asarray(sets, np.int64)
+        self.set_offsets = np.asarray(set_offsets, np.int64)
+        self.energy = np.asarray(energy, float)
+        lengths = np.diff(self.set_offsets)[self.set_index]
+        self.e_offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+        order = np.argsort(self.steps, kind="stable")
+        if not np.all(order == np.arange(len(order))):
+            raise ValueError("sampled steps must be increasing")
+
+    @classmethod
+    def from_samples(cls, step, bond, energy) -> "EnergyTable":
+        """From flat (step, bond, energy) samples."""
+        step, bond, energy = np.asarray(step, np.int64), np.asarray(bond, np.int64), np.asarray(energy, float)
         order = np.lexsort((bond, step))
-        self.step, self.bond, self.energy = step[order], bond[order], np.asarray(energy, float)[order]
-        self.steps, self.start = np.unique(self.step, return_index=True)
-        self.end = np.append(self.start[1:], len(self.step))
-        # the same samples by (bond, step), for a bond's last value before a step
-        by_bond = np.lexsort((self.step, self.bond))
-        self._bb, self._bs, self._be = self.bond[by_bond], self.step[by_bond], self.energy[by_bond]
+        step, bond, energy = step[order], bond[order], energy[order]
+        steps, start = np.unique(step, return_index=True)
+        end = np.append(start[1:], len(step))
+        sets = [bond[a:b] for a, b in zip(start, end)]
+        offsets = np.concatenate([[0], np.cumsum([len(x) for x in sets])])
+        return cls(steps, np.arange(len(steps)), np.concatenate(sets) if sets else np.empty(0, np.int64),
+                   offsets, energy)
+
+    @classmethod
+    def from_chunks(cls, paths) -> "EnergyTable":
+        """Concatenate the recorder's ``energy_NNNNN.npz`` chunks."""
+        steps, set_index, sets, offsets, energy = [], [], [], [0], []
+        n_sets = 0
+        for p in sorted(paths):
+            z = np.load(p)
+            steps.append(z["step"].astype(np.int64))
+            set_index.append(z["set_index"].astype(np.int64) + n_sets)
+            sets.append(z["sets"].astype(np.int64))
+            offsets.extend((z["set_offsets"][1:] + offsets[-1]).tolist())
+            n_sets += len(z["set_offsets"]) - 1
+            energy.append(z["energy"])
+        if not steps:
+            return cls([], [], [], [0], [])
+        return cls(np.concatenate(steps), np.concatenate(set_index), np.concatenate(sets), offsets,
+                   np.concatenate(energy))
+
+    @property
+    def bond(self) -> np.ndarray:
+        return self.sets
+
+    def _block(self, k: int):
+        s = self.set_index[k]
+        bonds = self.sets[self.set_offsets[s]:self.set_offsets[s + 1]]
+        return bonds, self.energy[self.e_offsets[k]:self.e_offsets[k + 1]]
 
     def at(self, step: int, bonds: np.ndarray) -> np.ndarray:
         """Energies of ``bonds`` at ``step``; NaN where not sampled."""
@@ -49,25 +94,27 @@ class EnergyTable:
         k = np.searchsorted(self.steps, step)
         if k >= len(self.steps) or self.steps[k] != step:
             return out
-        lo, hi = self.start[k], self.end[k]
-        b = self.bond[lo:hi]
-        p = np.searchsorted(b, bonds)
-        p = np.clip(p, 0, len(b) - 1)
-        ok = b[p] == bonds if len(b) else np.zeros(len(bonds), bool)
-        out[ok] = self.energy[lo:hi][p[ok]]
+        b, e = self._block(int(k))
+        if not len(b):
+            return out
+        p = np.clip(np.searchsorted(b, bonds), 0, len(b) - 1)
+        ok = b[p] == bonds
+        out[ok] = e[p[ok]]
         return out
 
-    def last_before(self, steps: np.ndarray, bonds: np.ndarray) -> np.ndarray:
+    def last_before(self, steps: np.ndarray, bonds: np.ndarray, max_back: int = 100000) -> np.ndarray:
         """For each (step, bond): the bond's last sampled energy at a step < step (NaN if none)."""
-        steps, bonds = np.asarray(steps, np.int64), np.asarray(bonds, np.int64)
-        lo = np.searchsorted(self._bb, bonds, side="left")
-        hi = np.searchsorted(self._bb, bonds, side="right")
         out = np.full(len(bonds), np.nan)
-        for k in range(len(bonds)):
-            if hi[k] > lo[k]:
-                p = lo[k] + np.searchsorted(self._bs[lo[k]:hi[k]], steps[k], side="left") - 1
-                if p >= lo[k]:
-                    out[k] = self._be[p]
+        for n, (step, bond) in enumerate(zip(np.asarray(steps, np.int64), np.asarray(bonds, np.int64))):
+            k = int(np.searchsorted(self.steps, step)) - 1
+            stop = max(-1, k - max_back)
+            while k > stop:
+                b, e = self._block(k)
+                p = np.searchsorted(b, bond)
+                if p < len(b) and b[p] == bond:
+                    out[n] = e[p]
+                    break
+                k -= 1
         return out
 
 
@@ -89,7 +136,7 @@ class TableView(View):
         self.strict = strict
         self.break_step = dict(zip(self.breaks["bond_id"].astype(int), self.breaks["step"].astype(int)))
         n = int(max(self.breaks["bond_id"].to_numpy().max(initial=-1),
-                    nearby["bond_id"].to_numpy().max(initial=-1), energy.bond.max(initial=-1))) + 1
+                    nearby["bond_id"].to_numpy().max(initial=-1), energy.sets.max(initial=-1))) + 1
         self._bstep = np.full(n, np.iinfo(np.int64).max // 4, np.int64)
         self._bstep[self.breaks["bond_id"].to_numpy(np.int64)] = self.breaks["step"].to_numpy(np.int64)
         # a broken bond keeps its last energy before the break

@@ -1,0 +1,48 @@
+/* eild-lmp: per-bond state of bond_style jcfpm, stored with the atom that owns the bond.
+   The bond style creates this fix itself; users never type it. */
+#ifndef EILD_FIX_JCFPM_STATE_H
+#define EILD_FIX_JCFPM_STATE_H
+
+#include "fix.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FixJCFpmState : public Fix {
+ public:
+  // doubles kept per bond slot
+  enum { FSX, FSY, FSZ, NX, NY, NZ, D0, ENERGY, STATUS, FN, FS, NSTATE };
+  // STATUS: 0 = not yet seen, 1 = cohesive, 2 = broken (a frictional contact in compression)
+
+  FixJCFpmState(class LAMMPS *, int, char **);
+  ~FixJCFpmState() override;
+  int setmask() override;
+  void init() override;
+  void setup_post_neighbor() override;
+  void post_neighbor() override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override;
+  int maxsize_restart() override;
+  double memory_usage() override;
+
+  double *slot(int n) { return state[slot_atom[n]] + slot_index[n] * NSTATE; }
+  double *find(int i, tagint partner);    // state of atom i's bond to partner, or nullptr
+  int maxbond;                            // slots per atom
+
+ private:
+  double **state;    // [nmax][maxbond*NSTATE]
+  std::vector<int> slot_atom, slot_index;    // bondlist entry -> owning atom, bond slot
+  void map_bondlist();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

@@ -1,0 +1,260 @@
+/* eild-lmp: fix ID group eild/wall/polygon xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi [vz V]
+
+   A regular prism with nseg sides along y, its axis at (xc, zc) in the x-z
+   plane, vertices at (xc + R sin(t_k), zc + R cos(t_k)), t_k = phase + 2 pi k /
+   nseg, over ylo <= y <= yhi, optionally moving along z at speed V from step
+   0. It is the facetCylinder loader of Yade's three-point-bending script
+   (20 segments, a vertex at t = 0 pointing up, at pi pointing down) with the
+   contact law Yade uses between a sphere and a facet (Ig2_Facet_Sphere_ScGeom,
+   FrictPhys, Law2_ScGeom_FrictPhys_CundallStrack), measured in FINDINGS.md
+   section 9:
+
+     kn = 2 Ew (2r) Es r / (Ew 2r + Es r),  ks = 2 Ew 2r nuw Es r nus / (Ew 2r nuw + Es r nus),
+     Fn = kn p (p = overlap with the nearest point of the polygon),
+     Fs <- Fs - Fs x (n_old x n) - Fs x ((dt/2) n_old.w n_old) - ks du,
+     |Fs| <= Fn tan_phi (Coulomb; tan_phi = tan(min(wall, sphere friction))),
+
+   du the tangential relative displacement of the contact point in the step
+   (sphere velocity, its spin at the contact point, minus the wall velocity).
+   The force acts on the sphere at the contact point; the global vector is the
+   total force of the spheres on the wall (fx, fy, fz). Unlike Yade, each
+   sphere has one contact with the whole prism (Yade: one per facet, so a
+   sphere can touch two facets near an edge). */
+
+#include "fix_wall_polygon.h"
+
+#include "atom.h"
+#include "error.h"
+#include "memory.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cmath>
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg), state(nullptr)
+{
+  if (narg != 16 && narg != 17)
+    error->all(FLERR, "fix eild/wall/polygon: expected xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi [vz V]");
+  xc = utils::numeric(FLERR, arg[3], false, lmp);
+  zc0 = utils::numeric(FLERR, arg[4], false, lmp);
+  radius = utils::numeric(FLERR, arg[5], false, lmp);
+  nseg = utils::inumeric(FLERR, arg[6], false, lmp);
+  phase = utils::numeric(FLERR, arg[7], false, lmp);
+  ylo = utils::numeric(FLERR, arg[8], false, lmp);
+  yhi = utils::numeric(FLERR, arg[9], false, lmp);
+  ew = utils::numeric(FLERR, arg[10], false, lmp);
+  nuw = utils::numeric(FLERR, arg[11], false, lmp);
+  es = utils::numeric(FLERR, arg[12], false, lmp);
+  nus = utils::numeric(FLERR, arg[13], false, lmp);
+  tanphi = utils::numeric(FLERR, arg[14], false, lmp);
+  vz = 0.0;
+  if (narg == 17) {
+    if (strcmp(arg[15], "vz") != 0) error->all(FLERR, "fix eild/wall/polygon: unknown keyword {}", arg[15]);
+    vz = utils::numeric(FLERR, arg[16], false, lmp);
+  } else if (narg == 16 && strcmp(arg[15], "static") != 0) {
+    error->all(FLERR, "fix eild/wall/polygon: unknown keyword {}", arg[15]);
+  }
+  if (radius <= 0 || nseg < 3 || ew <= 0 || es <= 0) error->all(FLERR, "fix eild/wall/polygon: bad geometry or moduli");
+  vector_flag = 1;
+  size_vector = 3;
+  global_freq = 1;
+  extvector = 1;
+  restart_peratom = 1;
+  FixWallPolygon::grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nmax; i++) set_arrays(i);
+}
+
+FixWallPolygon::~FixWallPolygon()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(state);
+}
+
+int FixWallPolygon::setmask()
+{
+  return POST_FORCE;
+}
+
+void FixWallPolygon::init()
+{
+  if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag)
+    error->all(FLERR, "fix eild/wall/polygon needs finite-size spheres");
+}
+
+void FixWallPolygon::setup(int vflag)
+{
+  post_force(vflag);
+}
+
+void FixWallPolygon::post_force(int /*vflag*/)
+{
+  wallforce[0] = wallforce[1] = wallforce[2] = 0.0;
+  force_flag = 0;
+  const double zc = zc0 + vz * update->ntimestep * update->dt;
+  int *mask = atom->mask;
+  double **x = atom->x;
+  double *r = atom->radius;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(mask[i] & groupbit)) continue;
+    if (x[i][1] < ylo || x[i][1] > yhi) {
+      state[i][CONTACT] = 0.0;
+      continue;
+    }
+    const double dx = x[i][0] - xc, dz = x[i][2] - zc;
+    if (dx * dx + dz * dz > (radius + r[i]) * (radius + r[i])) {
+      state[i][CONTACT] = 0.0;
+      continue;
+    }
+    contact(i, zc, vz);
+  }
+}
+
+void FixWallPolygon::contact(int i, double zc, double wall_vz)
+{
+  double **x = atom->x, **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
+  const double ri = atom->radius[i];
+  const double px = x[i][0], pz = x[i][2];
+  // nearest point of the polygon boundary, and whether the centre is inside
+  double best = 1e300, qx = 0.0, qz = 0.0;
+  bool inside = true;
+  const double two_pi = 6.283185307179586;
+  for (int k = 0; k < nseg; k++) {
+    const double t0 = phase + two_pi * k / nseg, t1 = phase + two_pi * (k + 1) / nseg;
+    const double ax = xc + radius * sin(t0), az = zc + radius * cos(t0);
+    const double bx = xc + radius * sin(t1), bz = zc + radius * cos(t1);
+    const double ex = bx - ax, ez = bz - az;
+    double t = ((px - ax) * ex + (pz - az) * ez) / (ex * ex + ez * ez);
+    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    const double cx = ax + t * ex, cz = az + t * ez;
+    const double d2 = (px - cx) * (px - cx) + (pz - cz) * (pz - cz);
+    if (d2 < best) {
+      best = d2;
+      qx = cx;
+      qz = cz;
+    }
+    // the vertices turn clockwise in the x-z plane (x right, z up): the inside of
+    // every edge is where (p - a) x e > 0
+    const double side = (px - ax) * ez - (pz - az) * ex;
+    if (side < 0) inside = false;
+  }
+  double dist = sqrt(best);
+  double n[3];    // from the wall to the sphere
+  if (!inside) {
+    if (dist >= ri || dist == 0.0) {
+      state[i][CONTACT] = 0.0;
+      return;
+    }
+    n[0] = (px - qx) / dist;
+    n[1] = 0.0;
+    n[2] = (pz - qz) / dist;
+  } else {
+    error->one(FLERR, "fix eild/wall/polygon: a sphere centre is inside loader {} (unstable run?)", id);
+  }
+  const double pen = ri - dist;
+  const double kn = 2.0 * ew * (2 * ri) * es * ri / (ew * 2 * ri + es * ri);
+  const double ks = (nuw > 0 && nus > 0) ? 2.0 * ew * 2 * ri * nuw * es * ri * nus / (ew * 2 * ri * nuw + es * ri * nus) : 0.0;
+  double *fs = &state[i][FSX];
+  double *nold = &state[i][NX];
+  const bool fresh = state[i][CONTACT] == 0.0;
+  if (fresh) {
+    fs[0] = fs[1] = fs[2] = 0.0;
+  } else {
+    double axis[3] = {nold[1] * n[2] - nold[2] * n[1], nold[2] * n[0] - nold[0] * n[2], nold[0] * n[1] - nold[1] * n[0]};
+    const double angle = update->dt * 0.5 * (nold[0] * omega[i][0] + nold[1] * omega[i][1] + nold[2] * omega[i][2]);
+    double twist[3] = {angle * nold[0], angle * nold[1], angle * nold[2]};
+    double t1[3] = {fs[1] * axis[2] - fs[2] * axis[1], fs[2] * axis[0] - fs[0] * axis[2], fs[0] * axis[1] - fs[1] * axis[0]};
+    for (int k = 0; k < 3; k++) fs[k] -= t1[k];
+    double t2[3] = {fs[1] * twist[2] - fs[2] * twist[1], fs[2] * twist[0] - fs[0] * twist[2], fs[0] * twist[1] - fs[1] * twist[0]};
+    for (int k = 0; k < 3; k++) fs[k] -= t2[k];
+  }
+  nold[0] = n[0];
+  nold[1] = n[1];
+  nold[2] = n[2];
+  state[i][CONTACT] = 1.0;
+  // relative velocity of the sphere's contact point and the wall (the wall only translates)
+  const double arm = ri - 0.5 * pen;
+  double wxn[3] = {omega[i][1] * n[2] - omega[i][2] * n[1], omega[i][2] * n[0] - omega[i][0] * n[2],
+                   omega[i][0] * n[1] - omega[i][1] * n[0]};
+  double vr[3] = {v[i][0] - arm * wxn[0], v[i][1] - arm * wxn[1], v[i][2] - arm * wxn[2] - wall_vz};
+  const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
+  for (int k = 0; k < 3; k++) fs[k] -= ks * (vr[k] - vn * n[k]) * update->dt;
+  const double fn = kn * pen;
+  const double fsmax = fn * tanphi;
+  const double fsmag = sqrt(fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2]);
+  if (fsmag > fsmax && fsmag > 0) {
+    const double s = fsmax / fsmag;
+    for (int k = 0; k < 3; k++) fs[k] *= s;
+  }
+  double ftot[3] = {fn * n[0] + fs[0], fn * n[1] + fs[1], fn * n[2] + fs[2]};
+  for (int k = 0; k < 3; k++) {
+    f[i][k] += ftot[k];
+    wallforce[k] -= ftot[k];
+  }
+  // torque (-arm n) x f
+  torque[i][0] -= arm * (n[1] * ftot[2] - n[2] * ftot[1]);
+  torque[i][1] -= arm * (n[2] * ftot[0] - n[0] * ftot[2]);
+  torque[i][2] -= arm * (n[0] * ftot[1] - n[1] * ftot[0]);
+}
+
+double FixWallPolygon::compute_vector(int n)
+{
+  if (force_flag == 0) {
+    MPI_Allreduce(wallforce, wallforce_all, 3, MPI_DOUBLE, MPI_SUM, world);
+    force_flag = 1;
+  }
+  return wallforce_all[n];
+}
+
+void FixWallPolygon::grow_arrays(int nmax)
+{
+  memory->grow(state, nmax, NSTATE, "eild/wall/polygon:state");
+}
+
+void FixWallPolygon::copy_arrays(int i, int j, int)
+{
+  memcpy(state[j], state[i], sizeof(double) * NSTATE);
+}
+
+void FixWallPolygon::set_arrays(int i)
+{
+  for (int k = 0; k < NSTATE; k++) state[i][k] = 0.0;
+}
+
+int FixWallPolygon::pack_exchange(int i, double *buf)
+{
+  memcpy(buf, state[i], sizeof(double) * NSTATE);
+  return NSTATE;
+}
+
+int FixWallPolygon::unpack_exchange(int nlocal, double *buf)
+{
+  memcpy(state[nlocal], buf, sizeof(double) * NSTATE);
+  return NSTATE;
+}
+
+int FixWallPolygon::pack_restart(int i, double *buf)
+{
+  buf[0] = NSTATE + 1;
+  memcpy(buf + 1, state[i], sizeof(double) * NSTATE);
+  return NSTATE + 1;
+}
+
+void FixWallPolygon::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  memcpy(state[nlocal], &extra[nlocal][m + 1], sizeof(double) * NSTATE);
+}
+
+double FixWallPolygon::memory_usage()
+{
+  return (double) atom->nmax * NSTATE * sizeof(double);
+}

@@ -1,0 +1,43 @@
+/* eild-lmp: a polygonal prism loader (Yade's facetCylinder) with Yade's sphere-facet contact law. */
+#ifndef EILD_FIX_WALL_POLYGON_H
+#define EILD_FIX_WALL_POLYGON_H
+
+#include "fix.h"
+
+namespace LAMMPS_NS {
+
+class FixWallPolygon : public Fix {
+ public:
+  FixWallPolygon(class LAMMPS *, int, char **);
+  ~FixWallPolygon() override;
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void post_force(int) override;
+  double compute_vector(int) override;
+
+  void grow_arrays(int) override;
+  void copy_arrays(int, int, int) override;
+  void set_arrays(int) override;
+  int pack_exchange(int, double *) override;
+  int unpack_exchange(int, double *) override;
+  int pack_restart(int, double *) override;
+  void unpack_restart(int, int) override;
+  int size_restart(int) override { return NSTATE + 1; }
+  int maxsize_restart() override { return NSTATE + 1; }
+  double memory_usage() override;
+
+ private:
+  enum { FSX, FSY, FSZ, NX, NY, NZ, CONTACT, NSTATE };
+  double xc, zc0, radius, phase, ylo, yhi, vz;
+  int nseg;
+  double ew, nuw, es, nus, tanphi;
+  double **state;
+  double wallforce[3], wallforce_all[3];
+  int nsum, force_flag;
+  void contact(int i, double zc, double wall_vz);
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
