@@ -225,7 +225,11 @@ class SolverConfig(_Section):
     damping: Annotated[float, Field(ge=0, lt=1)] = Field(
         0.2, description="local non-viscous (Cundall) damping coefficient"
     )
-    bond_law: Literal["bpm_rotational", "jcfpm"] = Field("bpm_rotational")
+    bond_law: Literal["bpm_rotational", "jcfpm"] = Field(
+        "bpm_rotational",
+        description="'jcfpm': Yade's JCFpm law (compiled plugin, exact); 'bpm_rotational': stock "
+        "LAMMPS, combined break rule (docs/bond_laws.md)",
+    )
     record_every: PositiveInt = Field(10, description="load record interval [steps]")
     neighbor_skin_mm: Union[Auto, PositiveFloat] = Field(
         "auto", description="neighbour-list skin [mm]; auto = 0.1 radius_min"
