@@ -13,16 +13,54 @@ from . import __version__
 from .errors import EildError, InputError, RunFailedError
 
 
+def _analyze_after_run(run_dir) -> None:
+    """The scene's automatic AE analysis of a completed run (rank 0 only; no LAMMPS needed)."""
+    from .ae.analysis import AEAnalysis
+    from .rundir import RunDirectory
+    from .scene import load_scene
+
+    scene = load_scene(RunDirectory(run_dir).scene)
+    if not (scene.ae.enabled and scene.ae.analyze):
+        return
+    a = AEAnalysis(run_dir, lam=scene.ae.lambda_analysis, cluster=scene.ae.cluster).run()
+    a.save(force=True)
+    _print_ae(a.results.summary)
+
+
+def _print_ae(s: dict) -> None:
+    b = s.get("b_value", {}).get("aki", {})
+    print(f"  AE events     {s['n_events']} ({s['n_events_started']} started) from {s['n_breaks']} breaks, "
+          f"lambda {s['lambda']}, {'clustered' if s['clustered'] else 'not clustered'}, magnitudes {s['magnitude_log']}")
+    if s["n_events"]:
+        print(f"  magnitudes    min/mean/max {s['magnitude_min']:.2f} / {s['magnitude_mean']:.2f} / "
+              f"{s['magnitude_max']:.2f}; Aki b = {b.get('b', float('nan')):.3g} "
+              f"(Mc {b.get('mc', float('nan')):.2f}, n {b.get('n')})")
+
+
 def _cmd_run(args) -> int:
     from . import lammps_runtime as rt
     from .runner import format_summary, run_scene
     from .scene import load_scene
 
     scene = load_scene(args.scene)
-    summary = run_scene(scene, args.out, force=args.force, progress=not args.no_progress)
+    summary = run_scene(scene, args.out, force=args.force, progress=not args.no_progress,
+                        checkpoint_every=args.checkpoint_every)
     if rt.rank() == 0:
         print(format_summary(summary))
+        _analyze_after_run(args.out)
         print(f"  run directory {args.out}")
+    return 0
+
+
+def _cmd_resume(args) -> int:
+    from . import lammps_runtime as rt
+    from .runner import format_summary, resume_run
+
+    summary = resume_run(args.run_dir, progress=not args.no_progress, checkpoint_every=args.checkpoint_every)
+    if rt.rank() == 0:
+        print(format_summary(summary))
+        _analyze_after_run(args.run_dir)
+        print(f"  resumed from step {summary.get('resumed_from_step')}; run directory {args.run_dir}")
     return 0
 
 
@@ -42,13 +80,7 @@ def _cmd_ae(args) -> int:
     a = AEAnalysis(args.run_dir, lam=args.lam, cluster=not args.no_cluster, log_base=args.log,
                    rupture_breaks=args.rupture_breaks).run()
     paths = a.save(suffix=args.suffix, force=args.force, plots=not args.no_plots)
-    s = a.results.summary
-    b = s.get("b_value", {}).get("aki", {})
-    print(f"{s['n_events']} AE events ({s['n_events_started']} started) from {s['n_breaks']} breaks, "
-          f"lambda {s['lambda']}, {'clustered' if s['clustered'] else 'not clustered'}, magnitudes {s['magnitude_log']}")
-    if s["n_events"]:
-        print(f"  magnitude min/mean/max {s['magnitude_min']:.2f} / {s['magnitude_mean']:.2f} / {s['magnitude_max']:.2f};"
-              f" Aki b = {b.get('b', float('nan')):.3g} (Mc {b.get('mc', float('nan')):.2f}, n {b.get('n')})")
+    _print_ae(a.results.summary)
     for k, v in paths.items():
         print(f"  {k:10s} {v}")
     return 0
@@ -146,7 +178,16 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", required=True, help="run directory to create")
     r.add_argument("--force", action="store_true", help="replace an existing run directory")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    r.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
+                   help="write a restartable checkpoint every N steps (see `eild-lmp resume`)")
     r.set_defaults(func=_cmd_run)
+
+    rs = sub.add_parser("resume", help="continue a checkpointed run that was interrupted")
+    rs.add_argument("run_dir", help="run directory with checkpoint/")
+    rs.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
+                    help="keep writing checkpoints every N steps")
+    rs.add_argument("--no-progress", action="store_true", help="no progress bar")
+    rs.set_defaults(func=_cmd_resume)
 
     d = sub.add_parser("deck", help="write the LAMMPS deck only")
     d.add_argument("scene", help="scene file (TOML)")

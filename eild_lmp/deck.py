@@ -12,6 +12,8 @@ A deck directory holds
 ``in.eild``
     ``setup.lmp`` plus the output dumps and the loading run. From the run (or
     deck) directory, ``lmp -in deck/in.eild`` runs the whole test by itself.
+``resume.lmp``
+    The system from a checkpoint's restart file plus setup.lmp's run part.
 
 The eild-lmp runner executes ``setup.lmp`` and the same ``run`` commands as
 ``in.eild`` through the ``lammps`` Python module; it only adds its reporters
@@ -40,6 +42,8 @@ from .specimen import Specimen
 SPHERE_TYPE = 1
 #: a strength no bond reaches (bpm/rotational needs finite torque limits)
 HUGE = 1e30
+#: where setup.lmp's system part ends and its run part (loaders, integration, outputs) begins
+RUN_PART_MARK = "# ==== run part: everything below is also in resume.lmp"
 
 
 def _g(v: float) -> str:
@@ -56,6 +60,7 @@ class DeckFiles:
     coeffs: Path
     setup: Path
     main: Path
+    resume: Path
 
 
 def write_data_file(path: Path, specimen: Specimen, plan: RunPlan, title: str) -> None:
@@ -251,7 +256,7 @@ timestep        {_g(plan.dt)}
 # ---- sphere-sphere contacts: linear spring kn = E r_mean, Coulomb friction tan(phi)
 pair_style      granular
 pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_g(plan.contact_kt)} 0.0 {_g(plan.contact_mu)} damping mass_velocity
-
+{RUN_PART_MARK}
 {_loader_section(plan)}
 # ---- integration with local non-viscous damping on forces and torques (Yade's NewtonIntegrator)
 {integrate}
@@ -286,6 +291,36 @@ thermo          {max(re, 1000)}
 thermo_style    custom step time v_defl v_load v_broken ke
 thermo_modify   lost error norm no flush yes
 """
+
+
+def resume_script(setup_text: str, plan: RunPlan) -> str:
+    """``resume.lmp``: the system from a restart file, then setup.lmp's run part.
+
+    Everything a restart file holds (atoms, bonds and their coefficients and
+    state, special bonds, the time step, per-atom contact histories) is read
+    back; what it does not hold (regions, fixes, computes, variables,
+    neighbour and communication settings), and the pair style, are defined
+    again exactly as in setup.lmp.
+    """
+    head, run_part = setup_text.split(RUN_PART_MARK, 1)
+    first, after = [], []
+    for line in head.splitlines():
+        word = line.split(maxsplit=1)[0] if line.strip() else ""
+        if word in ("variable", "plugin"):
+            first.append(line)
+        elif word in ("comm_modify", "neighbor", "neigh_modify", "pair_style", "pair_coeff"):
+            # the pair style is defined again: read back from a restart, pair granular's
+            # cutoff came out wrong (834 m) in LAMMPS 22 Jul 2025
+            after.append(line)
+        elif plan.bond_law == "bpm_rotational" and (word == "bond_style" or "bond_coeffs.lmp" in line):
+            # bpm/rotational creates its store/local log only in the bond_style command; the
+            # reference states come back from the restart with its history fix
+            after.append(line)
+    return "\n".join(
+        ["# eild-lmp: continue a checkpointed run (`eild-lmp resume RUN_DIR` does this)", *first,
+         "variable        restart index checkpoint/restart.lmp",
+         "read_restart    ${restart}", *after, RUN_PART_MARK]
+    ) + run_part.replace("file ${outdir}/load.raw", "append ${outdir}/load.raw")
 
 
 def main_script(scene: Scene, plan: RunPlan) -> str:
@@ -339,9 +374,12 @@ def write_deck(scene: Scene, specimen: Specimen, plan: RunPlan, directory: str |
         coeffs=d / "bond_coeffs.lmp",
         setup=d / "setup.lmp",
         main=d / "in.eild",
+        resume=d / "resume.lmp",
     )
     write_data_file(files.data, specimen, plan, scene.name)
     write_bond_coeffs(files.coeffs, specimen, plan)
-    files.setup.write_text(setup_script(scene, specimen, plan), encoding="utf-8")
+    setup = setup_script(scene, specimen, plan)
+    files.setup.write_text(setup, encoding="utf-8")
+    files.resume.write_text(resume_script(setup, plan), encoding="utf-8")
     files.main.write_text(main_script(scene, plan), encoding="utf-8")
     return files

@@ -23,8 +23,10 @@ rank that owns its lower-tag atom) and are merged by the reporters at the end.
 from __future__ import annotations
 
 import ctypes
+import os
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -112,7 +114,8 @@ class Engine:
         Extra ``-var`` overrides.
     """
 
-    def __init__(self, specimen: Specimen, plan: RunPlan, setup_file, outdir, log=None, variables=None):
+    def __init__(self, specimen: Specimen, plan: RunPlan, setup_file, outdir, log=None, variables=None,
+                 own_stop_rule: bool = True):
         self.specimen = specimen
         self.plan = plan
         self.comm = rt.comm()
@@ -122,6 +125,7 @@ class Engine:
         self._last_step = -1
         self._error: BaseException | None = None
         self.abort_reason: str | None = None
+        self.stop_reason: str | None = None
         deckdir = str(setup_file.parent.resolve())
         args = ["-var", "deckdir", deckdir, "-var", "outdir", str(outdir)]
         for k, v in (variables or {}).items():
@@ -132,6 +136,13 @@ class Engine:
         except Exception as err:  # the lammps module raises a bare Exception
             self.close()
             raise RunFailedError(f"LAMMPS could not set up the deck {setup_file}: {err}") from err
+        if own_stop_rule:
+            # the StopRule reporter decides (its state survives checkpoints); fix halt only
+            # acts. The deck's own rule is removed: its fix vectors do not survive restarts and
+            # are resized wrongly by the init of a mid-run write_restart.
+            self.lmp.command("variable stopnow equal v_abort>0")
+            for fix_id in ("persist", "brkpeak", "smpeak", "smooth"):
+                self.lmp.command(f"unfix {fix_id}")
         lm = rt.lammps_module()
         self._LOCAL, self._GLOBAL = lm.LMP_STYLE_LOCAL, lm.LMP_STYLE_GLOBAL
         self._ARRAY, self._VECTOR, self._SCALAR = lm.LMP_TYPE_ARRAY, lm.LMP_TYPE_VECTOR, lm.LMP_TYPE_SCALAR
@@ -220,6 +231,11 @@ class Engine:
         if rows:
             arr = self.lmp.numpy.extract_fix("brk", self._LOCAL, self._ARRAY, nrow=rows)
             arr = np.array(arr[:rows], copy=True)
+            if self.brk_every == 1 and np.any(arr[:, 0] != step):
+                # the break log's post_force must run before this callback's
+                raise RunFailedError(
+                    f"internal: at step {step} the break log holds breaks of step {int(arr[0, 0])} "
+                    "(fix order: the break log must be defined before the eild-lmp hook)")
             t1, t2 = arr[:, 1].astype(np.int64), arr[:, 2].astype(np.int64)
             bid = self.bond_ids(t1, t2)
             if jcfpm:  # step id1 id2 contact point, mode fn fs: all from the bond law
@@ -370,37 +386,104 @@ class Engine:
                 r.on_step(self, step)
 
     def request_abort(self, reason: str) -> None:
-        """Stop the run at the next stop-rule check (reporters call this)."""
+        """Stop the run as failed at the next halt check (reporters call this)."""
         if self.abort_reason is None:
             self.abort_reason = reason
+        self.lmp.set_internal_variable("abort", 1.0)
+
+    def request_stop(self, reason: str) -> None:
+        """End the loading normally at the next halt check (the stop rule calls this)."""
+        if self.stop_reason is None:
+            self.stop_reason = reason
         self.lmp.set_internal_variable("abort", 1.0)
 
     def current_step(self) -> int:
         return int(self.lmp.get_thermo("step"))
 
-    def run(self) -> dict:
+    def _run_to(self, target: int) -> None:
+        try:
+            self.lmp.command(f"run {target} upto")
+        except Exception as err:
+            raise RunFailedError(f"LAMMPS stopped with an error: {err}") from err
+        if self._error is not None:
+            raise RunFailedError(f"{self.abort_reason}\n{self.error_traceback}") from self._error
+
+    def checkpoint(self, directory: Path) -> None:
+        """Write a restart file and every reporter's state (collective).
+
+        ``restart.STEP.lmp`` and ``state.STEP.pkl`` are complete before
+        ``latest.json`` names them; the two previous pairs are removed.
+        """
+        import json
+        import pickle
+
+        from .rundir import _atomic
+
+        step = self.current_step()
+        states = {type(r).__name__: r.checkpoint(self) for r in self.reporters if hasattr(r, "checkpoint")}
+        restart = directory / f"restart.{step}.lmp"
+        tmp = directory / f".restart.{step}.part"
+        if self.rank == 0:
+            directory.mkdir(parents=True, exist_ok=True)
+        self.comm.Barrier()
+        self.lmp.command(f"write_restart {tmp}")
+        if self.rank == 0:
+            os.replace(tmp, restart)
+            _atomic(directory / f"state.{step}.pkl", lambda t: Path(t).write_bytes(pickle.dumps(
+                {"step": step, "states": states, "n_ranks": self.size})))
+            old = json.loads((directory / "latest.json").read_text()) if (directory / "latest.json").is_file() else None
+            if old:
+                old.pop("previous", None)
+            _atomic(directory / "latest.json", lambda t: Path(t).write_text(json.dumps(
+                {"step": step, "restart": restart.name, "state": f"state.{step}.pkl", "previous": old})))
+            # keep the newest two checkpoints
+            for f in directory.glob("state.*.pkl"):
+                if int(f.name.split(".")[1]) not in (step, old["step"] if old else step):
+                    f.unlink(missing_ok=True)
+                    (directory / f"restart.{f.name.split('.')[1]}.lmp").unlink(missing_ok=True)
+        self.comm.Barrier()
+
+    def restore(self, states: dict) -> None:
+        """Give each reporter its checkpointed state (after :meth:`attach`)."""
+        for r in self.reporters:
+            if hasattr(r, "restore") and type(r).__name__ in states:
+                r.restore(self, states[type(r).__name__])
+
+    def run(self, checkpoint_every: int | None = None, checkpoint_dir: Path | None = None) -> dict:
         """Load until the stop rule, then the post steps.
+
+        Parameters
+        ----------
+        checkpoint_every
+            Write a checkpoint every this many steps (None: never).
+        checkpoint_dir
+            Where checkpoints go.
 
         Returns
         -------
         dict
-            ``stopped_by`` ('stop_rule', 'max_deflection', 'abort'), step counts.
+            ``stopped_by`` ('stop_rule', 'max_deflection', 'abort'), step counts, wall times.
         """
         self._install()
         for r in self.reporters:
             if hasattr(r, "start"):
                 r.start(self)
         t0 = time.perf_counter()
-        try:
-            self.lmp.command(f"run {self.plan.max_steps} upto")
-        except Exception as err:
-            raise RunFailedError(f"LAMMPS stopped with an error: {err}") from err
+        target = self.plan.max_steps
+        start = self.current_step()
+        while True:
+            nxt = target if not checkpoint_every else min(target, (self.current_step() // checkpoint_every + 1) * checkpoint_every)
+            self._run_to(nxt)
+            now = self.current_step()
+            if now < nxt or now >= target or self.stop_reason or self.abort_reason:
+                break
+            self.checkpoint(checkpoint_dir)
         t_load = time.perf_counter() - t0
         stop_step = self.current_step()
-        if self._error is not None:
-            raise RunFailedError(f"{self.abort_reason}\n{self.error_traceback}") from self._error
         if self.abort_reason is not None:
             stopped_by = "abort"
+        elif self.stop_reason is not None:
+            stopped_by = self.stop_reason
         elif stop_step >= self.plan.max_steps:
             stopped_by = "max_deflection"
         else:
@@ -423,6 +506,7 @@ class Engine:
             "stopped_by": stopped_by,
             "abort_reason": self.abort_reason,
             "stop_step": stop_step,
+            "start_step": start,
             "steps": self.current_step(),
             "post_steps": post,
             "wall_loading_s": t_load,

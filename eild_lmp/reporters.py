@@ -37,6 +37,14 @@ class BreakLog:
             self.states.append(np.column_stack([breaks.mode, breaks.fn, breaks.fs]))
         self.count += len(breaks)
 
+    def checkpoint(self, eng: Engine):
+        return {"steps": self.steps, "bonds": self.bonds, "points": self.points, "states": self.states,
+                "count": self.count}
+
+    def restore(self, eng: Engine, state) -> None:
+        self.steps, self.bonds, self.points = state["steps"], state["bonds"], state["points"]
+        self.states, self.count = state["states"], state["count"]
+
     def law_states(self):
         """{bond: (bond, step, fn, fs, step, mode)} from the bond law's own reports, or None."""
         if not self.states:
@@ -101,6 +109,13 @@ class BpmBreakState:
             return None
         return {rec[0]: rec for p in parts for rec in p}
 
+    def checkpoint(self, eng: Engine):
+        parts = eng.comm.gather(self.records, root=0)
+        return [r for p in parts for r in p] if eng.rank == 0 else None
+
+    def restore(self, eng: Engine, state) -> None:
+        self.records = list(state) if eng.rank == 0 else []
+
 
 class Progress:
     """A tqdm bar on rank 0: steps, deflection, load, broken bonds, ETA."""
@@ -138,10 +153,76 @@ class Progress:
             f"defl {eng.variable('defl') * 1e3:.4f} mm  load {load:.1f} N (peak {self.peak:.1f})  broken {broken:.0f}"
         )
 
+    def checkpoint(self, eng: Engine):
+        return {"peak": self.peak}
+
+    def restore(self, eng: Engine, state) -> None:
+        self.peak = state["peak"]
+        self._done = eng.current_step()
+        if self._bar is not None:
+            self._bar.update(self._done)
+
     def finish(self, eng: Engine) -> None:
         if self._bar is not None:
             self._bar.update(max(0, min(self.total, eng.current_step()) - self._done))
             self._bar.close()
+
+
+class StopRule:
+    """The deck's stop rule, evaluated here so that its state survives a checkpoint.
+
+    It is setup.lmp's rule step for step (``fix ave/time ... ave window``
+    arithmetic included: a running total to which each sample is added and
+    from which the oldest is taken): the load averaged over ``smooth_records``
+    records, counted once the window is full; its peak; the broken count when
+    the peak was last set; a record is "below" when the average is under
+    ``stop_fraction`` of the peak with ``min_breaks`` breaks since it; the run
+    stops when the last ``persist_records`` records are all below. The runner
+    switches setup.lmp's own ``fix halt`` condition to this one.
+    """
+
+    def __init__(self, plan):
+        self.every = plan.record_every
+        self.n = plan.smooth_records
+        self.frac, self.persist, self.min_breaks = plan.stop_fraction, plan.persist_records, plan.min_breaks
+        self.window: list[float] = [0.0] * self.n
+        self.iwin, self.full, self.total = 0, False, 0.0
+        self.pwin: list[float] = [0.0] * self.persist
+        self.ipw, self.pfull, self.ptotal = 0, False, 0.0
+        self.peak, self.broken_at_peak = 0.0, 0.0
+        self.stopped_at: int | None = None
+
+    @staticmethod
+    def _window(buf, i, full, total, x):
+        total += x
+        if full:
+            total -= buf[i]
+        buf[i] = x
+        i += 1
+        if i == len(buf):
+            i, full = 0, True
+        return i, full, total, total / (len(buf) if full else i)
+
+    def on_step(self, eng: Engine, step: int) -> None:
+        load, broken = eng.variable("load"), eng.variable("broken")  # collective
+        self.iwin, self.full, self.total, smooth = self._window(self.window, self.iwin, self.full, self.total, load)
+        gated = step >= self.every * self.n
+        self.peak = max(self.peak, smooth if gated else 0.0)
+        if gated and smooth >= self.peak:
+            self.broken_at_peak = max(self.broken_at_peak, broken)
+        below = float(self.peak > 0 and smooth < self.frac * self.peak and broken - self.broken_at_peak >= self.min_breaks)
+        self.ipw, self.pfull, self.ptotal, share = self._window(self.pwin, self.ipw, self.pfull, self.ptotal, below)
+        if share > 0.999 and self.stopped_at is None:
+            self.stopped_at = step
+            eng.request_stop("stop_rule")
+
+    def checkpoint(self, eng: Engine):
+        return {k: getattr(self, k) for k in ("window", "iwin", "full", "total", "pwin", "ipw", "pfull", "ptotal",
+                                              "peak", "broken_at_peak", "stopped_at")}
+
+    def restore(self, eng: Engine, state) -> None:
+        for k, v in state.items():
+            setattr(self, k, v)
 
 
 class StabilityGuard:

@@ -19,10 +19,10 @@ from . import __version__
 from . import lammps_runtime as rt
 from .deck import DeckFiles, write_deck
 from .engine import Engine
-from .errors import EildError, RunFailedError
+from .errors import EildError, InputError, RunFailedError
 from .plan import RunPlan, make_plan
 from .ae.recorder import AERecorder
-from .reporters import BpmBreakState, BreakLog, Progress, StabilityGuard
+from .reporters import BpmBreakState, BreakLog, Progress, StabilityGuard, StopRule
 from .rundir import (
     RunDirectory,
     clear_for_writing,
@@ -30,6 +30,7 @@ from .rundir import (
     write_csv,
     write_json,
     write_scene,
+    write_text,
 )
 from .scene import Scene
 from .specimen import Specimen, build_specimen
@@ -96,7 +97,8 @@ def _read_raw_load(path: Path) -> pd.DataFrame:
     cols = ["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken", "tensile", "shear"]
     df = pd.DataFrame(data, columns=cols[: data.shape[1]])
     df["step"] = df["step"].astype(np.int64)
-    return df
+    # a new run command (post steps, a resumed run) writes its first step again
+    return df.drop_duplicates("step", keep="last").reset_index(drop=True)
 
 
 def _breaks_frame(scene: Scene, specimen: Specimen, plan: RunPlan, log: BreakLog, modes) -> pd.DataFrame:
@@ -141,6 +143,7 @@ def run_scene(
     out: str | Path,
     force: bool = False,
     progress: bool | None = None,
+    checkpoint_every: int | None = None,
 ) -> dict:
     """Run a scene and write its run directory.
 
@@ -154,6 +157,8 @@ def run_scene(
         Replace an existing run directory.
     progress
         Show a progress bar (default: the scene's ``[output] progress``).
+    checkpoint_every
+        Write a restartable checkpoint every this many steps (``eild-lmp resume``).
 
     Returns
     -------
@@ -170,7 +175,8 @@ def run_scene(
     """
     t_start = time.perf_counter()
     comm = rt.comm()
-    rank, size = comm.Get_rank(), comm.Get_size()
+    if checkpoint_every is not None and checkpoint_every <= 0:
+        raise InputError(f"--checkpoint-every must be > 0, got {checkpoint_every}")
     rd = _collective(lambda: prepare_output(out, force), comm)
 
     def build():
@@ -178,35 +184,95 @@ def run_scene(
         plan = make_plan(scene, specimen)
         clear_for_writing(rd, force)
         files = write_outputs_of_specimen(rd, scene, specimen, plan)
+        write_json(rd.summary, {"status": "running", "scene": scene.name,
+                                "note": "the run has not finished (or was killed): see checkpoint/"})
         return specimen, plan, files
 
     specimen, plan, files = _collective(build, comm)
-    t_setup = time.perf_counter() - t_start
+    return _execute(scene, rd, specimen, plan, files.setup, progress, checkpoint_every, t_start, resume=None)
 
+
+def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_every: int | None = None) -> dict:
+    """Continue a checkpointed run where its last checkpoint left it (``eild-lmp resume``).
+
+    Outputs written after the checkpoint by the interrupted run (load records,
+    AE chunks) are discarded first, so the continued run writes them again.
+    """
+    import json
+    import pickle
+
+    from .scene import load_scene
+
+    t_start = time.perf_counter()
+    comm = rt.comm()
+    rd = RunDirectory(run_dir)
+
+    def load():
+        latest = rd / "checkpoint" / "latest.json"
+        if not latest.is_file():
+            raise InputError(f"{rd.path} has no checkpoint (run it with --checkpoint-every N)")
+        if rd.summary.is_file() and json.loads(rd.summary.read_text()).get("status") == "completed":
+            raise InputError(f"{rd.path} already completed; nothing to resume")
+        info = json.loads(latest.read_text())
+        scene = load_scene(rd.scene)
+        specimen = build_specimen(scene)
+        kn = pd.read_csv(rd.bonds, usecols=["kn_N_m"])["kn_N_m"].to_numpy()
+        if len(kn) != specimen.n_bonds or not np.array_equal(kn, specimen.bonds.kn):
+            raise InputError(f"the scene no longer builds the specimen of {rd.path} (bonds.csv differs)")
+        plan = make_plan(scene, specimen)
+        state = pickle.loads((rd / "checkpoint" / info["state"]).read_bytes())
+        # forget what the killed run wrote after the checkpoint
+        raw = rd / "load.raw"
+        if raw.is_file():
+            lines = raw.read_text().splitlines(keepends=True)
+            kept = [l for l in lines if l.startswith("#") or (l.strip() and int(float(l.split()[0])) <= info["step"])]
+            write_text(raw, "".join(kept))
+        chunks = state["states"].get("AERecorder", {}) or {}
+        for f in sorted(rd.ae.glob("energy_*.npz")) if rd.ae.is_dir() else []:
+            if int(f.stem.split("_")[1]) >= chunks.get("chunks", 0):
+                f.unlink()
+        return scene, specimen, plan, info, state
+
+    scene, specimen, plan, info, state = _collective(load, comm)
+    restart = rd / "checkpoint" / info["restart"]
+    return _execute(scene, rd, specimen, plan, rd.deck / "resume.lmp", progress, checkpoint_every, t_start,
+                    resume={"restart": restart, "step": info["step"], "states": state["states"]})
+
+
+def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, t_start, resume) -> dict:
+    comm = rt.comm()
+    rank, size = comm.Get_rank(), comm.Get_size()
+    t_setup = time.perf_counter() - t_start
     # bpm break states (read at the break step) and AE windows need every step
     per_step = plan.bond_law == "bpm_rotational" or plan.ae_enabled
     every = 1 if per_step else plan.record_every
-    eng = Engine(specimen, plan, files.setup, rd.path, log=rd.log, variables={"brk_every": every})
+    variables = {"brk_every": every}
+    log = rd.log
+    if resume:
+        variables["restart"] = resume["restart"]
+        log = rd / f"log.resume.{resume['step']}.lammps"
+    eng = Engine(specimen, plan, setup_file, rd.path, log=log, variables=variables)
     breaks = BreakLog()
-    classifier = None
-    if plan.bond_law == "bpm_rotational":
-        classifier = BpmBreakState(specimen)
+    classifier = BpmBreakState(specimen) if plan.bond_law == "bpm_rotational" else None
     recorder = (AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, rd.ae)
                 if plan.ae_enabled else None)
     speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
     guard = StabilityGuard(plan.record_every, speed_limit, plan.dt, plan.dt_critical)
+    stop = StopRule(plan)
     show = scene.output.progress if progress is None else progress
     bar = Progress(plan.record_every, plan.max_steps, enabled=show)
-    eng.attach(*(r for r in (breaks, classifier, recorder, guard, bar) if r is not None))
+    eng.attach(*(r for r in (breaks, classifier, recorder, stop, guard, bar) if r is not None))
+    if resume:
+        eng.restore(resume["states"])
     if scene.output.dump_every:
         eng.lmp.command(
             f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj id type radius x y z vx vy vz"
         )
-        eng.lmp.command("dump_modify traj sort id")
+        eng.lmp.command("dump_modify traj sort id" + (" append yes" if resume else ""))
 
     status, failure, info = "completed", None, {}
     try:
-        info = eng.run()
+        info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint")
         if info["stopped_by"] == "abort":
             status, failure = "failed", info["abort_reason"]
     except RunFailedError as err:
@@ -227,6 +293,9 @@ def run_scene(
         summary["wall_s"] = time.perf_counter() - t_start
         summary["wall_setup_s"] = t_setup
         summary["memory_peak_mb_per_rank"] = [round(m, 1) for m in peak_mb]
+        summary["checkpoint_every"] = checkpoint_every
+        if resume:
+            summary["resumed_from_step"] = resume["step"]
         write_json(rd.summary, summary)
     summary = comm.bcast(summary, root=0)
     if status == "failed":
@@ -314,4 +383,4 @@ def format_summary(s: dict) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["run_scene", "write_deck_dir", "format_summary"]
+__all__ = ["run_scene", "resume_run", "write_deck_dir", "format_summary"]

@@ -244,6 +244,20 @@ class AEConfig(_Section):
     lambda_max: Annotated[float, Field(gt=0, le=20)] = Field(
         5.0, description="largest lambda the analyzer may be asked for (window = lambda (R1+R2))"
     )
+    analyze: bool = Field(True, description="run the AE analyzer when the run completes (ae_events.csv, figures)")
+    lambda_analysis: Annotated[float, Field(gt=0, le=20)] = Field(
+        3.0, description="lambda of that automatic analysis (Yade's default momentRadiusFactor is 3)"
+    )
+    cluster: bool = Field(True, description="cluster breaks into events in that analysis")
+
+    @model_validator(mode="after")
+    def _lambda_within_recording(self) -> "AEConfig":
+        if self.lambda_analysis > self.lambda_max:
+            raise ValueError(
+                f"[ae] lambda_analysis = {self.lambda_analysis} exceeds lambda_max = {self.lambda_max}: "
+                "the recorder keeps only the bonds within lambda_max (R1+R2) of a break"
+            )
+        return self
 
 
 class OutputConfig(_Section):

@@ -189,6 +189,7 @@ class AERecorder:
         if not by_step:
             return
         steps, set_idx, sets, energy = [], [], [], []
+        self._last_set = None  # every chunk holds its own sets: it can be read alone
         for step in sorted(by_step):
             pieces = by_step[step]
             b = np.concatenate([p[0] for p in pieces])
@@ -211,11 +212,32 @@ class AERecorder:
                       energy=np.concatenate(energy))
         _atomic(path, lambda tmp: np.savez(open(tmp, "wb"), **arrays))
         self._chunks += 1
-        # a chunk may start with a set equal to the last one of the previous chunk: fine
 
     def finish(self, eng: Engine) -> None:
         if self.directory is not None:
             self.flush(eng)
+
+    def checkpoint(self, eng: Engine):
+        """Flush the samples and return the state (rank 0: with every rank's nearby rows)."""
+        self.flush(eng)
+        near = eng.comm.gather(self._near, root=0) if eng.size > 1 else [self._near]
+        probed = eng.comm.allreduce(self.probed_steps) if eng.size > 1 else self.probed_steps
+        if eng.rank != 0:
+            return None
+        return {"groups": self.groups, "watched": self.watched, "near": [a for p in near for a in p],
+                "chunks": self._chunks, "samples_written": self.samples_written, "probed_steps": probed,
+                "margin_max": self.margin_max}
+
+    def restore(self, eng: Engine, state) -> None:
+        self.groups = state["groups"]
+        self.watched = np.asarray(state["watched"], np.int64)
+        self._is_watched[:] = False
+        self._is_watched[self.watched] = True
+        self._near = list(state["near"]) if eng.rank == 0 else []
+        self._chunks = state["chunks"]
+        self.samples_written = state["samples_written"] if eng.rank == 0 else 0
+        self.probed_steps = state["probed_steps"] if eng.rank == 0 else 0
+        self.margin_max = state["margin_max"]
 
     def gathered_nearby(self, eng: Engine):
         """The nearby table of all ranks on rank 0, one row per (break, bond); None elsewhere."""

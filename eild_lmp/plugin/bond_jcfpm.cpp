@@ -176,6 +176,10 @@ void BondJCFpm::compute(int eflag, int vflag)
   const int newton_bond = force->newton_bond;
   const double dt = update->dt;
   const double step = (double) update->ntimestep;
+  // setup() of every run command evaluates the forces of the current step again:
+  // then the state (shear increment, rotation, breaks) must not advance, as LAMMPS's
+  // granular contacts do with their history
+  const bool advance = !update->setupflag;
 
   for (int nb = 0; nb < nbondlist; nb++) {
     int i1 = bondlist[nb][0], i2 = bondlist[nb][1];
@@ -198,6 +202,31 @@ void BondJCFpm::compute(int eflag, int vflag)
       st[S::D0] = d;
       st[S::STATUS] = 1.0;
       fs[0] = fs[1] = fs[2] = 0.0;
+      nold[0] = n[0];
+      nold[1] = n[1];
+      nold[2] = n[2];
+    } else if (!advance) {
+      // re-evaluation within setup: forces from the stored state, nothing advances
+      const double D = st[S::D0] - d;
+      if (st[S::STATUS] == 2.0 && D < 0.0) continue;
+      const double Fn = kn[type] * D;
+      const double ftot[3] = {Fn * n[0] + fs[0], Fn * n[1] + fs[1], Fn * n[2] + fs[2]};
+      double nxf[3];
+      cross3(n, ftot, nxf);
+      const double a1 = r1 - 0.5 * pen, a2 = r2 - 0.5 * pen;
+      if (newton_bond || i1 < nlocal)
+        for (int k = 0; k < 3; k++) {
+          f[i1][k] -= ftot[k];
+          torque[i1][k] -= a1 * nxf[k];
+        }
+      if (newton_bond || i2 < nlocal)
+        for (int k = 0; k < 3; k++) {
+          f[i2][k] += ftot[k];
+          torque[i2][k] -= a2 * nxf[k];
+        }
+      if (evflag) ev_tally_xyz(i1, i2, nlocal, newton_bond, st[S::ENERGY], -ftot[0], -ftot[1], -ftot[2],
+                               -del[0], -del[1], -del[2]);
+      continue;
     } else {
       cross3(nold, n, axis);
       const double w12[3] = {omega[i1][0] + omega[i2][0], omega[i1][1] + omega[i2][1],
@@ -315,6 +344,11 @@ double BondJCFpm::single(int type, double /*rsq*/, int i, int j, double &fforce)
 
 void BondJCFpm::write_restart(FILE *fp)
 {
+  // the break totals travel with the bond style, so that read_restart can recreate the
+  // break log before any fix the input defines next (its order among fixes matters)
+  double totals[2] = {breaks ? breaks->compute_vector(0) : 0.0, breaks ? breaks->compute_vector(1) : 0.0};
+  if (comm->me != 0) return;
+  fwrite(totals, sizeof(double), 2, fp);
   int len = strlen(id_breaks) + 1;
   fwrite(&nreset, sizeof(int), 1, fp);
   fwrite(&len, sizeof(int), 1, fp);
@@ -330,7 +364,9 @@ void BondJCFpm::read_restart(FILE *fp)
 {
   allocate();
   int len = 0;
+  double totals[2] = {0.0, 0.0};
   if (comm->me == 0) {
+    utils::sfread(FLERR, totals, sizeof(double), 2, fp, nullptr, error);
     utils::sfread(FLERR, &nreset, sizeof(int), 1, fp, nullptr, error);
     utils::sfread(FLERR, &len, sizeof(int), 1, fp, nullptr, error);
   }
@@ -347,6 +383,7 @@ void BondJCFpm::read_restart(FILE *fp)
   }
   for (int i = 1; i <= atom->nbondtypes; i++) setflag[i] = 1;
   make_fixes();
+  if (comm->me == 0) breaks->set_totals((bigint) totals[0], (bigint) totals[1]);
 }
 
 double BondJCFpm::memory_usage()

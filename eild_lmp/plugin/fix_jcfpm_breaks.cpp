@@ -6,7 +6,8 @@
    step id1 id2 x y z (contact point) mode (1 tensile, 2 shear, as Yade's
    cracks file) fn (normal force, tension positive) fs (|shear force|), the
    force state that broke the bond. The global vector holds the total
-   numbers of tensile and shear breaks since the start (all ranks). */
+   numbers of tensile and shear breaks since the start (all ranks); the bond
+   style keeps them in restart files. */
 
 #include "fix_jcfpm_breaks.h"
 
@@ -35,7 +36,6 @@ FixJCFpmBreaks::FixJCFpmBreaks(LAMMPS *lmp, int narg, char **arg) :
   size_vector = 2;
   global_freq = 1;
   extvector = 0;
-  restart_global = 1;
   ncracks[0] = ncracks[1] = 0;
   array_local = nullptr;
 }
@@ -83,29 +83,6 @@ double FixJCFpmBreaks::compute_vector(int i)
   bigint mine = ncracks[i], all = 0;
   MPI_Allreduce(&mine, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
   return (double) all;
-}
-
-void FixJCFpmBreaks::write_restart(FILE *fp)
-{
-  // the totals of all ranks, kept by rank 0 after a restart
-  bigint all[2] = {0, 0};
-  MPI_Allreduce(ncracks, all, 2, MPI_LMP_BIGINT, MPI_SUM, world);
-  if (comm->me == 0) {
-    int size = 2 * sizeof(double);
-    double list[2] = {(double) all[0], (double) all[1]};
-    fwrite(&size, sizeof(int), 1, fp);
-    fwrite(list, sizeof(double), 2, fp);
-  }
-}
-
-void FixJCFpmBreaks::restart(char *buf)
-{
-  auto *list = (double *) buf;
-  ncracks[0] = ncracks[1] = 0;
-  if (comm->me == 0) {
-    ncracks[0] = (bigint) list[0];
-    ncracks[1] = (bigint) list[1];
-  }
 }
 
 double FixJCFpmBreaks::memory_usage()

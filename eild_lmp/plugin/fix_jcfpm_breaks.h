@@ -17,8 +17,11 @@ class FixJCFpmBreaks : public Fix {
   void post_force(int) override;
   double compute_vector(int) override;
   double memory_usage() override;
-  void write_restart(FILE *) override;
-  void restart(char *) override;
+  void set_totals(bigint tensile, bigint shear)
+  {
+    ncracks[0] = tensile;
+    ncracks[1] = shear;
+  }
 
   void add(double step, double id1, double id2, const double *cp, int mode, double fn, double fs);
 

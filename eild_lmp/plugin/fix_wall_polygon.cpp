@@ -163,9 +163,11 @@ void FixWallPolygon::contact(int i, double zc, double wall_vz)
   double *fs = &state[i][FSX];
   double *nold = &state[i][NX];
   const bool fresh = state[i][CONTACT] == 0.0;
+  // setup() of a run command evaluates this step again: the shear history must not advance
+  const bool advance = !update->setupflag;
   if (fresh) {
     fs[0] = fs[1] = fs[2] = 0.0;
-  } else {
+  } else if (advance) {
     double axis[3] = {nold[1] * n[2] - nold[2] * n[1], nold[2] * n[0] - nold[0] * n[2], nold[0] * n[1] - nold[1] * n[0]};
     const double angle = update->dt * 0.5 * (nold[0] * omega[i][0] + nold[1] * omega[i][1] + nold[2] * omega[i][2]);
     double twist[3] = {angle * nold[0], angle * nold[1], angle * nold[2]};
@@ -174,9 +176,11 @@ void FixWallPolygon::contact(int i, double zc, double wall_vz)
     double t2[3] = {fs[1] * twist[2] - fs[2] * twist[1], fs[2] * twist[0] - fs[0] * twist[2], fs[0] * twist[1] - fs[1] * twist[0]};
     for (int k = 0; k < 3; k++) fs[k] -= t2[k];
   }
-  nold[0] = n[0];
-  nold[1] = n[1];
-  nold[2] = n[2];
+  if (advance || fresh) {
+    nold[0] = n[0];
+    nold[1] = n[1];
+    nold[2] = n[2];
+  }
   state[i][CONTACT] = 1.0;
   // relative velocity of the sphere's contact point and the wall (the wall only translates)
   const double arm = ri - 0.5 * pen;
@@ -184,7 +188,8 @@ void FixWallPolygon::contact(int i, double zc, double wall_vz)
                    omega[i][0] * n[1] - omega[i][1] * n[0]};
   double vr[3] = {v[i][0] - arm * wxn[0], v[i][1] - arm * wxn[1], v[i][2] - arm * wxn[2] - wall_vz};
   const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
-  for (int k = 0; k < 3; k++) fs[k] -= ks * (vr[k] - vn * n[k]) * update->dt;
+  if (advance && !fresh)
+    for (int k = 0; k < 3; k++) fs[k] -= ks * (vr[k] - vn * n[k]) * update->dt;
   const double fn = kn * pen;
   const double fsmax = fn * tanphi;
   const double fsmag = sqrt(fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2]);

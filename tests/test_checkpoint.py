@@ -1,0 +1,85 @@
+"""Checkpoint and resume: a run killed with SIGKILL and resumed gives the same files
+as the same run left alone (same checkpoint interval, same rank count)."""
+
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from .conftest import SMALL_SCENE, bin_path, run_cli, scene_variant
+
+EVERY = 1000
+KILL_AFTER = 6000  # steps: the small scene peaks near 9000 and stops near 16000
+
+
+def _run_and_kill(scene, out, kill_after=KILL_AFTER, timeout=120.0):
+    """Start a checkpointed run, SIGKILL it once a checkpoint at >= kill_after is on disk."""
+    cmd = [bin_path("eild-lmp"), "run", str(scene), "--out", str(out), "--no-progress",
+           "--checkpoint-every", str(EVERY)]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+    latest = out / "checkpoint" / "latest.json"
+    t0 = time.monotonic()
+    try:
+        while time.monotonic() - t0 < timeout:
+            if proc.poll() is not None:
+                pytest.fail(f"the run ended (rc {proc.returncode}) before it could be killed: "
+                            f"{proc.stderr.read().decode()[-2000:]}")
+            try:
+                step = json.loads(latest.read_text())["step"]
+            except (FileNotFoundError, json.JSONDecodeError, KeyError):
+                step = -1
+            if step >= kill_after:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+                return step
+            time.sleep(0.002)
+        pytest.fail("no checkpoint appeared in time")
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+@pytest.mark.parametrize("law", ["jcfpm", "bpm_rotational"])
+def test_killed_run_resumes_to_identical_outputs(tmp_path, law):
+    if law == "jcfpm":
+        from eild_lmp import jcfpm_plugin
+
+        if not jcfpm_plugin.available():
+            pytest.skip("jcfpm plugin not built")
+    scene = scene_variant(tmp_path, {"solver": {"bond_law": law}}, f"small_{law}")
+    ref = tmp_path / "ref"
+    run_cli("run", scene, "--out", ref, "--no-progress", "--checkpoint-every", EVERY)
+
+    out = tmp_path / "killed"
+    killed_at = _run_and_kill(scene, out)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] != "completed"
+    # the killed run can be neither re-run in place nor left half-finished silently
+    again = run_cli("run", scene, "--out", out, "--no-progress", check=False)
+    assert again.returncode == 2 and "exists" in again.stderr
+
+    run_cli("resume", out, "--no-progress", "--checkpoint-every", EVERY)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["status"] == "completed" and s["resumed_from_step"] >= killed_at
+    for f in ("load.csv", "breaks.csv", "ae_events.csv"):
+        assert (out / f).read_bytes() == (ref / f).read_bytes(), f
+    # a finished run has nothing to resume
+    done = run_cli("resume", out, "--no-progress", check=False)
+    assert done.returncode == 2 and "already completed" in done.stderr
+
+
+def test_resume_without_checkpoint_is_refused(tmp_path):
+    out = tmp_path / "plain"
+    run_cli("deck", SMALL_SCENE, "--out", out)
+    proc = run_cli("resume", out, check=False)
+    assert proc.returncode == 2 and "no checkpoint" in proc.stderr
+
+
+def test_checkpoint_every_must_be_positive(tmp_path):
+    proc = run_cli("run", SMALL_SCENE, "--out", tmp_path / "x", "--checkpoint-every", 0, check=False)
+    assert proc.returncode == 2 and "checkpoint-every" in proc.stderr
+    assert not (tmp_path / "x").exists()
