@@ -27,6 +27,8 @@ def scene_variant(scene_file: Path, updates: dict, directory: Path, name: str) -
             for k, v in values.items():
                 if isinstance(v, dict):
                     node.setdefault(k, {}).update(v)
+                elif v is None:  # back to the default
+                    node.pop(k, None)
                 else:
                     node[k] = v
         else:

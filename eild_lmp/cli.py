@@ -15,16 +15,11 @@ from .errors import EildError, InputError, RunFailedError
 
 def _analyze_after_run(run_dir) -> None:
     """The scene's automatic AE analysis of a completed run (rank 0 only; no LAMMPS needed)."""
-    from .ae.analysis import AEAnalysis
-    from .rundir import RunDirectory
-    from .scene import load_scene
+    from .ae.analysis import analyze_after_run
 
-    scene = load_scene(RunDirectory(run_dir).scene)
-    if not (scene.ae.enabled and scene.ae.analyze):
-        return
-    a = AEAnalysis(run_dir, lam=scene.ae.lambda_analysis, cluster=scene.ae.cluster).run()
-    a.save(force=True)
-    _print_ae(a.results.summary)
+    a = analyze_after_run(run_dir)
+    if a is not None:
+        _print_ae(a.results.summary)
 
 
 def _print_ae(s: dict) -> None:
@@ -61,6 +56,36 @@ def _cmd_resume(args) -> int:
         print(format_summary(summary))
         _analyze_after_run(args.run_dir)
         print(f"  resumed from step {summary.get('resumed_from_step')}; run directory {args.run_dir}")
+    return 0
+
+
+def _cmd_study(args) -> int:
+    from . import lammps_runtime as rt
+    from .study import Study, run_study
+
+    study = Study(args.study_file, scale=args.scale)
+    res = run_study(study, args.out, progress=not args.no_progress, retry_failed=args.retry_failed,
+                    report=not args.no_report)
+    if rt.rank() == 0:
+        for label, st in res["cases"].items():
+            print(f"  shape {label:>4s}: {st}")
+        if res["report"]:
+            print(f"  report {res['report']}")
+    return 0 if all(v == "completed" for v in res["cases"].values()) else 1
+
+
+def _cmd_report(args) -> int:
+    from .report import write_report
+
+    print(write_report(args.study_dir))
+    return 0
+
+
+def _cmd_paraview(args) -> int:
+    from .paraview import export_paraview
+
+    out = export_paraview(args.run_dir, out=args.out, every=args.every, force=args.force)
+    print(f"ParaView files in {out}: particles.pvd, broken_bonds.pvd, ae_events.pvd")
     return 0
 
 
@@ -119,7 +144,10 @@ def _cmd_ae_replay(args) -> int:
 def _cmd_eild(args) -> int:
     from .eild.pipeline import EildParameters, run_eild
 
-    thr = args.threshold if args.threshold == "otsu" else float(args.threshold)
+    try:
+        thr = args.threshold if args.threshold == "otsu" else float(args.threshold)
+    except ValueError:
+        raise InputError(f"--threshold must be 'otsu' or a gray value in [0, 1], got {args.threshold!r}") from None
     params = EildParameters(pixel_size_um=args.pixel_size_um, s=args.s, threshold=thr,
                             watershed=not args.no_watershed, min_area_px=args.min_area_px,
                             min_distance_px=args.min_distance_px, bright_grains=not args.dark_grains,
@@ -189,6 +217,27 @@ def build_parser() -> argparse.ArgumentParser:
     rs.add_argument("--no-progress", action="store_true", help="no progress bar")
     rs.set_defaults(func=_cmd_resume)
 
+    st = sub.add_parser("study", help="the paper's shape-parameter study: run every case, then the report")
+    st.add_argument("study_file", help="study file (TOML), e.g. inputs/paper_study.toml")
+    st.add_argument("--out", required=True, help="study directory (reused: finished cases are not rerun)")
+    st.add_argument("--scale", type=float, default=None,
+                    help="scale the specimen's dimensions by this factor in (0, 1] for a quick look")
+    st.add_argument("--retry-failed", action="store_true", help="run again the cases that failed earlier")
+    st.add_argument("--no-report", action="store_true", help="run the cases only")
+    st.add_argument("--no-progress", action="store_true", help="no progress bars")
+    st.set_defaults(func=_cmd_study)
+
+    rep = sub.add_parser("report", help="(re)write the report and figures of a study directory")
+    rep.add_argument("study_dir", help="study directory written by `eild-lmp study`")
+    rep.set_defaults(func=_cmd_report)
+
+    pv = sub.add_parser("paraview", help="ParaView files (.vtu + .pvd) of a run: particles, broken bonds, AE events")
+    pv.add_argument("run_dir", help="completed run directory (with [output] dump_every for motion)")
+    pv.add_argument("--out", default=None, help="output directory (default RUN_DIR/paraview)")
+    pv.add_argument("--every", type=int, default=1, help="use every N-th trajectory frame")
+    pv.add_argument("--force", action="store_true", help="replace an existing output directory")
+    pv.set_defaults(func=_cmd_paraview)
+
     d = sub.add_parser("deck", help="write the LAMMPS deck only")
     d.add_argument("scene", help="scene file (TOML)")
     d.add_argument("--out", required=True, help="deck directory to create")
@@ -253,19 +302,28 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _say_error(text: str) -> None:
+    """Print an error once per job: under mpirun every rank raises the same error."""
+    import os
+
+    rank = next((os.environ[k] for k in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK") if k in os.environ), "0")
+    if rank == "0":
+        print(text, file=sys.stderr)
+
+
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return args.func(args)
     except InputError as err:
-        print(f"eild-lmp: error: {err}", file=sys.stderr)
+        _say_error(f"eild-lmp: error: {err}")
         return 2
     except RunFailedError as err:
-        print(f"eild-lmp: run failed: {err}", file=sys.stderr)
+        _say_error(f"eild-lmp: run failed: {err}")
         return 1
     except EildError as err:
-        print(f"eild-lmp: error: {err}", file=sys.stderr)
+        _say_error(f"eild-lmp: error: {err}")
         return 1
     except KeyboardInterrupt:
         print("eild-lmp: interrupted", file=sys.stderr)

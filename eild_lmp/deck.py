@@ -336,7 +336,7 @@ def main_script(scene: Scene, plan: RunPlan) -> str:
         dump = (
             f"dump            traj all custom {scene.output.dump_every} ${{outdir}}/traj.lammpstrj "
             "id type radius x y z vx vy vz\n"
-            "dump_modify     traj sort id\n"
+            "dump_modify     traj sort id format float %.10g\n"
         )
     return f"""\
 # eild-lmp {__version__}: run the three-point bending test of scene '{scene.name}'.

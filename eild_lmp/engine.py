@@ -400,11 +400,25 @@ class Engine:
     def current_step(self) -> int:
         return int(self.lmp.get_thermo("step"))
 
+    def _lammps_failure(self, err: Exception) -> RunFailedError:
+        """A LAMMPS error as a run failure; atoms flying out of reach mean an unstable run."""
+        text = str(err)
+        msg = f"LAMMPS stopped with an error: {text}"
+        import re
+
+        if re.search(r"atoms? [\d ]*missing|Lost atoms|Out of range atoms|Non-numeric", text):
+            p = self.plan
+            first = text.strip().splitlines()[0].replace("ERROR on proc 0: ", "").replace("ERROR: ", "")
+            msg = (f"unstable: {first} (particles moved farther in one step than the ghost cutoff); "
+                   f"dt = {p.dt:.4g} s, critical step {p.dt_critical:.4g} s (dt/dt_crit = {p.dt / p.dt_critical:.3g}); "
+                   "reduce [solver] dt_s or timestep_fraction")
+        return RunFailedError(msg)
+
     def _run_to(self, target: int) -> None:
         try:
             self.lmp.command(f"run {target} upto")
         except Exception as err:
-            raise RunFailedError(f"LAMMPS stopped with an error: {err}") from err
+            raise self._lammps_failure(err) from err
         if self._error is not None:
             raise RunFailedError(f"{self.abort_reason}\n{self.error_traceback}") from self._error
 
@@ -494,7 +508,7 @@ class Engine:
             try:
                 self.lmp.command(f"run {self.plan.post_steps}")
             except Exception as err:
-                raise RunFailedError(f"LAMMPS stopped with an error: {err}") from err
+                raise self._lammps_failure(err) from err
             post = self.plan.post_steps
             if self._error is not None:
                 raise RunFailedError(f"{self.abort_reason}\n{self.error_traceback}") from self._error

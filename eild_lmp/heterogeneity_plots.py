@@ -19,7 +19,7 @@ def heterogeneity_figures(scene: Scene | None, shapes, out, force: bool = False)
     specimen, with alpha_w drawn as the scene would draw it for each shape
     (its cutoffs, scale, seed and area rule).
     """
-    import matplotlib.pyplot as plt
+    from .plots import plt
 
     from . import plots
     from .specimen import build_specimen

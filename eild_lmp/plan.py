@@ -56,6 +56,8 @@ class RunPlan:
         Local (Cundall) damping.
     vp : float
         P-wave speed sqrt(E/rho) [m/s].
+    ae_mode : str
+        ``"record"`` or ``"online"`` (``auto`` resolved on the bond count).
     ae_lambda_max : float
         Largest AE window factor recorded.
     ae_window_steps : int
@@ -90,6 +92,7 @@ class RunPlan:
     damping: float
     vp: float
     ae_enabled: bool
+    ae_mode: str
     ae_lambda_max: float
     ae_window_steps: int
     bond_law: str
@@ -108,6 +111,17 @@ class RunPlan:
 def temporal_window(lam: float, radius_sum, vp: float, dt: float):
     """Yade's AE temporal window ``floor(lambda (R1+R2) / (vp dt))`` [steps]."""
     return np.floor(lam * np.asarray(radius_sum) / (vp * dt)).astype(np.int64)
+
+
+#: bonds above which ``[ae] mode = "auto"`` detects events online instead of recording energies
+AE_RECORD_MAX_BONDS = 20000
+
+
+def resolve_ae_mode(mode: str, n_bonds: int) -> str:
+    """``auto`` -> ``record`` for up to :data:`AE_RECORD_MAX_BONDS` bonds, ``online`` above."""
+    if mode != "auto":
+        return mode
+    return "record" if n_bonds <= AE_RECORD_MAX_BONDS else "online"
 
 
 def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
@@ -194,6 +208,7 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         damping=float(sol.damping),
         vp=float(vp),
         ae_enabled=bool(scene.ae.enabled),
+        ae_mode=resolve_ae_mode(scene.ae.mode, specimen.n_bonds),
         ae_lambda_max=float(lam),
         ae_window_steps=ae_window,
         bond_law=sol.bond_law,

@@ -9,6 +9,7 @@ run LAMMPS together; rank 0 writes the results.
 from __future__ import annotations
 
 import platform
+import sys
 import time
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from .deck import DeckFiles, write_deck
 from .engine import Engine
 from .errors import EildError, InputError, RunFailedError
 from .plan import RunPlan, make_plan
+from .ae.online import OnlineAE
 from .ae.recorder import AERecorder
 from .reporters import BpmBreakState, BreakLog, Progress, StabilityGuard, StopRule
 from .rundir import (
@@ -254,22 +256,35 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     eng = Engine(specimen, plan, setup_file, rd.path, log=log, variables=variables)
     breaks = BreakLog()
     classifier = BpmBreakState(specimen) if plan.bond_law == "bpm_rotational" else None
-    recorder = (AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, rd.ae)
-                if plan.ae_enabled else None)
+    recorder = online = None
+    if plan.ae_enabled and plan.ae_mode == "record":
+        recorder = AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, rd.ae)
+    elif plan.ae_enabled:
+        online = OnlineAE(specimen, scene.ae.lambda_analysis, scene.ae.cluster, plan.vp, plan.dt, directory=rd.ae)
     speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
-    guard = StabilityGuard(plan.record_every, speed_limit, plan.dt, plan.dt_critical)
+    # above the critical step a blow-up takes a few steps: look at every one of them
+    guard = StabilityGuard(1 if plan.dt > plan.dt_critical else plan.record_every, speed_limit, plan.dt,
+                           plan.dt_critical)
     stop = StopRule(plan)
     show = scene.output.progress if progress is None else progress
     bar = Progress(plan.record_every, plan.max_steps, enabled=show)
-    eng.attach(*(r for r in (breaks, classifier, recorder, stop, guard, bar) if r is not None))
+    eng.attach(*(r for r in (breaks, classifier, recorder, online, stop, guard, bar) if r is not None))
     if resume:
         eng.restore(resume["states"])
     if scene.output.dump_every:
         eng.lmp.command(
             f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj id type radius x y z vx vy vz"
         )
-        eng.lmp.command("dump_modify traj sort id" + (" append yes" if resume else ""))
+        # %g keeps 6 digits: 50 nm on a 0.1 m beam, as large as the displacements before the peak
+        eng.lmp.command("dump_modify traj sort id format float %.10g" + (" append yes" if resume else ""))
 
+    warnings = []
+    if plan.dt > plan.dt_critical:
+        warnings.append(f"dt = {plan.dt:.4g} s is {plan.dt / plan.dt_critical:.2f} x the critical step "
+                        f"{plan.dt_critical:.4g} s: the run may go unstable (the shipped scenes do at 2 x)")
+    if rank == 0:
+        for w in warnings:
+            print(f"eild-lmp: warning: {w}", file=sys.stderr, flush=True)
     status, failure, info = "completed", None, {}
     try:
         info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint")
@@ -277,8 +292,13 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
             status, failure = "failed", info["abort_reason"]
     except RunFailedError as err:
         status, failure = "failed", str(err)
+        try:
+            info = {"steps": eng.current_step(), "stopped_by": "failure"}
+        except Exception:  # LAMMPS may be unusable after its error
+            info = {"stopped_by": "failure"}
     modes = classifier.gathered(eng) if classifier is not None else breaks.law_states()
     ae_nearby = recorder.gathered_nearby(eng) if recorder is not None else None
+    ae_online = online.write(eng) if online is not None else None
     lammps_version = str(eng.lmp.version())
     eng.close()
     import resource
@@ -290,10 +310,13 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
         summary = _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, size)
         if ae_nearby is not None:
             summary["ae_recording"] = recorder.write(rd.ae, ae_nearby, vp=plan.vp, dt=plan.dt)
+        if ae_online is not None:
+            summary["ae_recording"] = ae_online
         summary["wall_s"] = time.perf_counter() - t_start
         summary["wall_setup_s"] = t_setup
         summary["memory_peak_mb_per_rank"] = [round(m, 1) for m in peak_mb]
         summary["checkpoint_every"] = checkpoint_every
+        summary["warnings"] = warnings
         if resume:
             summary["resumed_from_step"] = resume["step"]
         write_json(rd.summary, summary)

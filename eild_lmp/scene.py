@@ -99,10 +99,11 @@ class SpecimenConfig(_Section):
                 f"radius range inverted: radius_min_mm = {self.radius_min_mm} > "
                 f"radius_max_mm = {self.radius_max_mm}"
             )
-        smallest = min(self.length_mm, self.height_mm, self.depth_mm)
-        if self.packing_file is None and smallest < 2 * self.radius_max_mm:
+        dims = {"length_mm": self.length_mm, "height_mm": self.height_mm, "depth_mm": self.depth_mm}
+        key = min(dims, key=dims.get)
+        if self.packing_file is None and dims[key] < 2 * self.radius_max_mm:
             raise ValueError(
-                f"the smallest dimension ({smallest} mm) is less than one sphere "
+                f"{key} = {dims[key]} mm is less than one sphere "
                 f"diameter (2 x radius_max_mm = {2 * self.radius_max_mm} mm)"
             )
         return self
@@ -111,12 +112,16 @@ class SpecimenConfig(_Section):
 class MaterialConfig(_Section):
     """Micro-parameters of the bonds (paper Table 1 units)."""
 
-    young_GPa: PositiveFloat = Field(description="bond Young's modulus E [GPa]")
+    young_GPa: Annotated[float, Field(gt=0, le=2000)] = Field(
+        description="bond Young's modulus E [GPa] (<= 2000: a larger value is a unit slip)"
+    )
     ks_over_kn: Annotated[float, Field(gt=0, le=10)] = Field(description="ks/kn [-]")
     friction_deg: Annotated[float, Field(ge=0, lt=90)] = Field(description="friction angle [deg]")
-    cohesion_MPa: Annotated[float, Field(ge=0)] = Field(description="bond cohesion c [MPa]")
-    tensile_MPa: PositiveFloat = Field(description="bond tensile strength t [MPa]")
-    density_kg_m3: PositiveFloat = Field(description="particle density [kg/m3]")
+    cohesion_MPa: Annotated[float, Field(ge=0, le=1e5)] = Field(description="bond cohesion c [MPa]")
+    tensile_MPa: Annotated[float, Field(gt=0, le=1e5)] = Field(description="bond tensile strength t [MPa]")
+    density_kg_m3: Annotated[float, Field(ge=10, le=1e5)] = Field(
+        description="particle density [kg/m3] (10..1e5: g/cm3 is a unit slip)"
+    )
     interaction_range: Annotated[float, Field(ge=1.0)] = Field(
         description="gamma_int: pairs closer than gamma_int*(Ra+Rb) are bonded"
     )
@@ -241,6 +246,13 @@ class AEConfig(_Section):
     """In-run sampling for the acoustic-emission analyzer."""
 
     enabled: bool = True
+    mode: Literal["auto", "record", "online"] = Field(
+        "auto",
+        description="'record': keep the windowed strain energies near every break, so `eild-lmp ae` can "
+        "redo the analysis with any lambda <= lambda_max (memory and disk grow with breaks x neighbours x "
+        "window); 'online': detect the events during the run with lambda_analysis and cluster only "
+        "(bounded memory, for large specimens); 'auto': record up to 20000 bonds, online above",
+    )
     lambda_max: Annotated[float, Field(gt=0, le=20)] = Field(
         5.0, description="largest lambda the analyzer may be asked for (window = lambda (R1+R2))"
     )

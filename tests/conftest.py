@@ -88,3 +88,11 @@ def scene_dict():
 
 def requires_shared():
     return pytest.mark.skipif(not SHARED.is_dir(), reason="../shared/reference/yade not present")
+
+
+@pytest.fixture(scope="session")
+def quick_study(tmp_path_factory):
+    """The paper study on the beam scaled by 0.25 (four cases of the small scene's size)."""
+    out = tmp_path_factory.mktemp("study") / "quick"
+    proc = run_cli("study", INPUTS / "paper_study.toml", "--out", out, "--scale", "0.25", "--no-progress")
+    return out, proc

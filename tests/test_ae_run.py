@@ -57,3 +57,33 @@ def test_an_analysis_with_other_options_is_not_replaced(analysed):
     assert (analysed / "ae_summary.json").read_bytes() == before
     run_cli("ae", analysed, "--lambda", "2", "--suffix", "lam2", "--no-plots")
     assert json.loads((analysed / "ae_summary_lam2.json").read_text())["lambda"] == 2.0
+
+
+@pytest.fixture(scope="module")
+def online_run(tmp_path_factory):
+    from .conftest import scene_variant
+
+    d = tmp_path_factory.mktemp("online")
+    scene = scene_variant(d, {"ae": {"mode": "online"}}, "small_online")
+    run_cli("run", scene, "--out", d / "run", "--no-progress")
+    return d / "run"
+
+
+def test_online_detection_equals_the_recorded_analysis(online_run, small_run):
+    """Events detected during the run equal the analyzer's on a recording of the same run."""
+    assert (online_run / "breaks.csv").read_bytes() == (small_run / "breaks.csv").read_bytes()
+    rec = json.loads((online_run / "ae" / "recording.json").read_text())
+    assert rec["mode"] == "online" and not list((online_run / "ae").glob("energy_*.npz"))
+    a = pd.read_csv(online_run / "ae_events.csv")
+    b = AEAnalysis(small_run, lam=3.0).run().results.events
+    assert len(a) > 5
+    pd.testing.assert_frame_equal(a, b, check_exact=True, check_dtype=False)
+
+
+def test_online_run_refuses_other_analysis_settings(online_run):
+    proc = run_cli("ae", online_run, "--lambda", "2", "--suffix", "l2", check=False)
+    assert proc.returncode == 2 and 'mode = "record"' in proc.stderr
+    # the magnitude base is not a detection setting: it can change afterwards
+    run_cli("ae", online_run, "--log", "log10", "--suffix", "log10")
+    ev = pd.read_csv(online_run / "ae_events_log10.csv")
+    assert np.allclose(ev["magnitude"], (2 / 3) * np.log10(ev["delta_e_J"]) - 3.2)

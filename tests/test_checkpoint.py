@@ -15,10 +15,12 @@ EVERY = 1000
 KILL_AFTER = 6000  # steps: the small scene peaks near 9000 and stops near 16000
 
 
-def _run_and_kill(scene, out, kill_after=KILL_AFTER, timeout=120.0):
+def _run_and_kill(scene, out, kill_after=KILL_AFTER, timeout=120.0, ranks=1):
     """Start a checkpointed run, SIGKILL it once a checkpoint at >= kill_after is on disk."""
     cmd = [bin_path("eild-lmp"), "run", str(scene), "--out", str(out), "--no-progress",
            "--checkpoint-every", str(EVERY)]
+    if ranks > 1:
+        cmd = [bin_path("mpirun"), "-np", str(ranks), *cmd]
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
     latest = out / "checkpoint" / "latest.json"
     t0 = time.monotonic()
@@ -43,26 +45,27 @@ def _run_and_kill(scene, out, kill_after=KILL_AFTER, timeout=120.0):
             proc.wait()
 
 
-@pytest.mark.parametrize("law", ["jcfpm", "bpm_rotational"])
-def test_killed_run_resumes_to_identical_outputs(tmp_path, law):
+@pytest.mark.parametrize("law,ae_mode,ranks", [("jcfpm", "record", 1), ("bpm_rotational", "record", 1),
+                                               ("jcfpm", "online", 1), ("jcfpm", "online", 2)])
+def test_killed_run_resumes_to_identical_outputs(tmp_path, law, ae_mode, ranks):
     if law == "jcfpm":
         from eild_lmp import jcfpm_plugin
 
         if not jcfpm_plugin.available():
             pytest.skip("jcfpm plugin not built")
-    scene = scene_variant(tmp_path, {"solver": {"bond_law": law}}, f"small_{law}")
+    scene = scene_variant(tmp_path, {"solver": {"bond_law": law}, "ae": {"mode": ae_mode}}, f"small_{law}")
     ref = tmp_path / "ref"
-    run_cli("run", scene, "--out", ref, "--no-progress", "--checkpoint-every", EVERY)
+    run_cli("run", scene, "--out", ref, "--no-progress", "--checkpoint-every", EVERY, ranks=ranks)
 
     out = tmp_path / "killed"
-    killed_at = _run_and_kill(scene, out)
+    killed_at = _run_and_kill(scene, out, ranks=ranks)
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] != "completed"
     # the killed run can be neither re-run in place nor left half-finished silently
     again = run_cli("run", scene, "--out", out, "--no-progress", check=False)
     assert again.returncode == 2 and "exists" in again.stderr
 
-    run_cli("resume", out, "--no-progress", "--checkpoint-every", EVERY)
+    run_cli("resume", out, "--no-progress", "--checkpoint-every", EVERY, ranks=ranks)
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] == "completed" and s["resumed_from_step"] >= killed_at
     for f in ("load.csv", "breaks.csv", "ae_events.csv"):

@@ -20,10 +20,15 @@ def test_small_scene_loads_with_defaults(small_scene):
 def test_every_shipped_scene_is_valid():
     files = sorted(INPUTS.rglob("*.toml"))
     assert len(files) >= 2
+    from eild_lmp.study import Study
+
     for f in files:
         if "shared/reference" in f.read_text() and not SHARED.is_dir():
             continue  # scenes on the shared Yade reference need ../shared beside the project
-        load_scene(f)
+        if f.read_text().lstrip().startswith("#") and "[study]" in f.read_text():
+            Study(f)  # a study file: its base scene and every case must be valid
+        else:
+            load_scene(f)
 
 
 @pytest.mark.parametrize("value", ["inf", math.inf, "Infinity"])

@@ -22,7 +22,7 @@ import pandas as pd
 from ..errors import InputError, OutputExistsError
 from ..rundir import RunDirectory, write_csv, write_json
 from . import stats
-from .events import detect_events
+from .events import detect_events, magnitude
 from .replay import events_frame
 from .tables import EnergyTable, TableView
 
@@ -72,6 +72,19 @@ class AEAnalysis:
         if not rec_p.is_file():
             raise InputError(f"{rd.path} has no AE records (ae/recording.json): was [ae] enabled = false?")
         self.recording = json.loads(rec_p.read_text())
+        self.load = pd.read_csv(rd.load)
+        if self.recording.get("mode") == "online":
+            rec = self.recording
+            if abs(self.lam - rec["lambda"]) > 1e-12 or self.cluster != rec["clustered"]:
+                raise InputError(
+                    f"{rd.path} detected its AE events during the run ([ae] mode = \"online\") with lambda "
+                    f"{rec['lambda']}, {'clustered' if rec['clustered'] else 'not clustered'}; other settings "
+                    "need a run with [ae] mode = \"record\""
+                )
+            self.view = None
+            self.online_events = pd.read_csv(rd.ae / "online_events.csv")
+            self.n_breaks = int(len(pd.read_csv(rd.breaks, usecols=["bond_id"])))
+            return
         if self.lam > self.recording["lambda_max"] + 1e-12:
             raise InputError(
                 f"--lambda {self.lam} exceeds the lambda_max = {self.recording['lambda_max']} this run recorded; "
@@ -79,18 +92,16 @@ class AEAnalysis:
             )
         bonds = pd.read_csv(rd.bonds)
         brk = pd.read_csv(rd.breaks)
-        brk["radius_sum_m"] = (bonds["r1_m"] + bonds["r2_m"]).to_numpy()[brk["bond_id"].to_numpy()]
+        brk["radius_sum_m"] = (bonds["r1_m"] + bonds["r2_m"]).to_numpy()[brk["bond_id"].to_numpy(np.int64)]
         near = np.load(rd.ae / "nearby.npz")
         nearby = pd.DataFrame({"break_bond": near["break_bond"], "bond_id": near["bond"],
                                "x_m": near["cp"][:, 0], "y_m": near["cp"][:, 1], "z_m": near["cp"][:, 2]})
         chunks = sorted(rd.ae.glob("energy_*.npz"))
         self.view = TableView(brk, nearby, EnergyTable.from_chunks(chunks))
-        self.load = pd.read_csv(rd.load)
+        self.n_breaks = int(len(brk))
 
-    def _conclude(self, cat) -> None:
+    def _conclude(self, ev: pd.DataFrame, started: int) -> None:
         s = self.run_summary
-        dt = float(self.recording["dt_s"])
-        ev = events_frame(cat, dt)
         steps = self.load["step"].to_numpy(float)
         load = self.load["load_N"].to_numpy(float)
         from ..summary import trailing_mean
@@ -110,8 +121,9 @@ class AEAnalysis:
             "magnitude_log": self.log_base,
             "magnitude_formula": f"M = (2/3) {'ln' if self.log_base == 'ln' else 'log10'}(dE_max [J]) - 3.2",
             "n_events": int(len(ev)),
-            "n_events_started": int(cat.started),
-            "n_breaks": int(len(self.view.breaks)),
+            "n_events_started": int(started),
+            "n_breaks": self.n_breaks,
+            "detected": self.recording.get("mode", "record"),
             "magnitude_min": float(m.min()) if len(m) else None,
             "magnitude_mean": float(m.mean()) if len(m) else None,
             "magnitude_max": float(m.max()) if len(m) else None,
@@ -141,9 +153,14 @@ class AEAnalysis:
     def run(self) -> "AEAnalysis":
         """Detect the events and compute their statistics."""
         self._prepare()
-        cat = detect_events(self.view, self.lam, float(self.recording["vp_m_s"]), float(self.recording["dt_s"]),
-                            self.cluster, self.log_base)
-        self._conclude(cat)
+        dt = float(self.recording["dt_s"])
+        if self.view is None:  # detected during the run
+            ev = self.online_events.copy()
+            ev["magnitude"] = [magnitude(x, self.log_base) for x in ev["delta_e_J"]]
+            self._conclude(ev, int(self.recording["n_events_started"]))
+            return self
+        cat = detect_events(self.view, self.lam, float(self.recording["vp_m_s"]), dt, self.cluster, self.log_base)
+        self._conclude(events_frame(cat, dt), cat.started)
         return self
 
     # ------------------------------------------------------------------ output
@@ -179,3 +196,21 @@ class AEAnalysis:
             pl.save(pl.magnitude_distribution(self.results.events, self.results.summary), paths["magnitudes"])
             pl.save(pl.ae_map(self.results.events, title=self.run_summary.get("scene", "")), paths["map"])
         return paths
+
+
+def analyze_after_run(run_dir) -> "AEAnalysis | None":
+    """The scene's automatic analysis of a completed run (``[ae] analyze``).
+
+    Uses the run's resolved scene (``lambda_analysis``, ``cluster``), writes
+    ``ae_events.csv``, ``ae_summary.json`` and the figures, and returns the
+    analysis (None when the scene asks for none).
+    """
+    from ..scene import load_scene
+
+    rd = RunDirectory(run_dir)
+    scene = load_scene(rd.scene)
+    if not (scene.ae.enabled and scene.ae.analyze):
+        return None
+    a = AEAnalysis(rd.path, lam=scene.ae.lambda_analysis, cluster=scene.ae.cluster).run()
+    a.save(force=True)
+    return a

@@ -50,6 +50,7 @@ class Event:
     window: int
     nearby: list[int] = field(default_factory=list)
     nearby_set: set[int] = field(default_factory=set)
+    nearby_array: np.ndarray | None = field(default=None, repr=False)  # cache of nearby (it only grows)
     reference: float = 0.0
     first_evaluation: bool = True
     elapsed: int = 1
@@ -135,7 +136,9 @@ def _evaluate(view: View, ev: Event, step: int, log_base: str, fudge: float) -> 
     if ev.centroid_stale:
         ev.centroid = view.contact_points(step, np.asarray(ev.breaks), at).mean(axis=0)
         ev.centroid_stale = False
-    s = _seq_sum(view.energies(step, np.asarray(ev.nearby, dtype=np.int64), at))
+    if ev.nearby_array is None or len(ev.nearby_array) != len(ev.nearby):
+        ev.nearby_array = np.asarray(ev.nearby, dtype=np.int64)
+    s = _seq_sum(view.energies(step, ev.nearby_array, at))
     if ev.first_evaluation:
         ev.reference = s
         ev.first_evaluation = False
@@ -148,6 +151,87 @@ def _evaluate(view: View, ev: Event, step: int, log_base: str, fudge: float) -> 
         ev.end_step = step
         if ev.de_max != 0:
             ev.magnitude = magnitude(ev.de_max, log_base, fudge)
+
+
+class EventDetector:
+    """The AE algorithm as a state machine fed one step at a time.
+
+    :func:`detect_events` feeds it every step of a recorded view; the in-run
+    detector (:class:`eild_lmp.ae.online.OnlineAE`) feeds it each step as the
+    simulation makes it. Parameters as :func:`detect_events`.
+    """
+
+    def __init__(self, lam: float, vp: float, dt: float, cluster: bool = True, log_base: str = "ln",
+                 fudge: float = 1.0, forget_closed: bool = False):
+        self.lam, self.vp, self.dt = float(lam), float(vp), float(dt)
+        self.cluster, self.log_base, self.fudge = bool(cluster), log_base, float(fudge)
+        #: drop the neighbour lists of closed events (nothing reads them again): bounded memory in long runs
+        self.forget_closed = forget_closed
+        self.events: list[Event] = []
+        self.role: dict[int, tuple[str, Event]] = {}  # bond -> ("original"|"clustered", event)
+        self.n_started = 0
+        self.open_events: list[Event] = []
+
+    def process(self, view: View, step: int, breaks: list[int]) -> None:
+        """Run the step's actions (its breaks and the evaluations of open events)."""
+        if not breaks and not self.open_events:
+            return
+        for kind, obj in view.schedule(step, breaks, list(self.open_events)):
+            if kind == "evaluate_open":
+                for ev in list(self.open_events):
+                    _evaluate(view, ev, step, self.log_base, self.fudge)
+            elif kind == "evaluate":
+                _evaluate(view, obj, step, self.log_base, self.fudge)
+            else:
+                self._break(view, step, obj)
+        still = []
+        for e in self.open_events:
+            if not e.closed:
+                still.append(e)
+            elif self.forget_closed:
+                e.nearby, e.nearby_set, e.nearby_array = [], set(), None
+        self.open_events = still
+
+    def _break(self, view: View, step: int, b: int) -> None:
+        rsum = view.radius_sum(b)
+        cand, broken = view.candidates(step, b, self.lam * rsum)
+        joined: Event | None = None
+        if self.cluster:
+            for j in cand:
+                r = self.role.get(int(j))
+                if r is not None and not r[1].closed:
+                    joined = r[1]
+                    break
+        nearby = [int(j) for j, brk in zip(cand, broken) if not brk]
+        if joined is None:
+            self.n_started += 1
+            ev = Event(
+                number=self.n_started,
+                original=b,
+                begin_step=step,
+                window=int(math.floor(self.lam * rsum / (self.vp * self.dt))),
+                nearby=nearby,
+                nearby_set=set(nearby),
+            )
+            ev.breaks.append(b)
+            self.role[b] = ("original", ev)
+            self.events.append(ev)
+            self.open_events.append(ev)
+        else:
+            new = [j for j in nearby if j not in joined.nearby_set]
+            if new:
+                e_new = view.energies(step, np.asarray(new, dtype=np.int64), b)
+                for j, e in zip(new, e_new):
+                    joined.nearby.append(j)
+                    joined.nearby_set.add(j)
+                    joined.reference += float(e)
+            joined.elapsed = 1
+            joined.centroid_stale = True
+            joined.breaks.append(b)
+            self.role[b] = ("clustered", joined)
+
+    def catalogue(self) -> EventCatalogue:
+        return EventCatalogue(events=self.events, started=self.n_started, lam=self.lam, log_base=self.log_base)
 
 
 def detect_events(
@@ -178,59 +262,7 @@ def detect_events(
     fudge
         ``momentFudgeFactor``.
     """
-    events: list[Event] = []
-    role: dict[int, tuple[str, Event]] = {}  # bond -> ("original"|"clustered", event)
-    n_started = 0
-    open_events: list[Event] = []
+    det = EventDetector(lam, vp, dt, cluster, log_base, fudge)
     for step in view.steps():
-        breaks = view.breaks_at(step)
-        if not breaks and not open_events:
-            continue
-        for kind, obj in view.schedule(step, breaks, list(open_events)):
-            if kind == "evaluate_open":
-                for ev in list(open_events):
-                    _evaluate(view, ev, step, log_base, fudge)
-                continue
-            if kind == "evaluate":
-                _evaluate(view, obj, step, log_base, fudge)
-                continue
-            # a break
-            b: int = obj
-            rsum = view.radius_sum(b)
-            cand, broken = view.candidates(step, b, lam * rsum)
-            joined: Event | None = None
-            if cluster:
-                for j in cand:
-                    r = role.get(int(j))
-                    if r is not None and not r[1].closed:
-                        joined = r[1]
-                        break
-            nearby = [int(j) for j, brk in zip(cand, broken) if not brk]
-            if joined is None:
-                n_started += 1
-                ev = Event(
-                    number=n_started,
-                    original=b,
-                    begin_step=step,
-                    window=int(math.floor(lam * rsum / (vp * dt))),
-                    nearby=nearby,
-                    nearby_set=set(nearby),
-                )
-                ev.breaks.append(b)
-                role[b] = ("original", ev)
-                events.append(ev)
-                open_events.append(ev)
-            else:
-                new = [j for j in nearby if j not in joined.nearby_set]
-                if new:
-                    e_new = view.energies(step, np.asarray(new, dtype=np.int64), b)
-                    for j, e in zip(new, e_new):
-                        joined.nearby.append(j)
-                        joined.nearby_set.add(j)
-                        joined.reference += float(e)
-                joined.elapsed = 1
-                joined.centroid_stale = True
-                joined.breaks.append(b)
-                role[b] = ("clustered", joined)
-        open_events = [e for e in open_events if not e.closed]
-    return EventCatalogue(events=events, started=n_started, lam=lam, log_base=log_base)
+        det.process(view, step, view.breaks_at(step))
+    return det.catalogue()

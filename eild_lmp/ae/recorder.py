@@ -32,6 +32,49 @@ from scipy.spatial import cKDTree
 from ..engine import BondStates, Breaks, Engine
 
 
+def displacement_margin(eng: Engine, x0: np.ndarray) -> float:
+    """Room for motion since the start (collective): a contact point moves at most
+    the largest particle displacement, so twice it (both ends) bounds the shift [m]."""
+    nlocal, _ = eng.nall()
+    tag = eng.lmp.numpy.extract_atom("id", nelem=nlocal)
+    x = eng.lmp.numpy.extract_atom("x", nelem=nlocal, dim=3)
+    d = float(np.sqrt(np.max(np.sum((x - x0[tag - 1]) ** 2, axis=1)))) if nlocal else 0.0
+    if eng.size > 1:
+        from ..lammps_runtime import mpi
+
+        d = eng.comm.allreduce(d, op=mpi().MAX)
+    return 2.0 * d + 1e-9
+
+
+def contact_points_now(eng: Engine, id1: np.ndarray, id2: np.ndarray, radii: np.ndarray, cand: np.ndarray):
+    """Current contact points of bonds ``cand`` whose two atoms this rank holds (local or ghost).
+
+    Returns
+    -------
+    cp : ndarray (n, 3)
+        Contact points [m] (garbage where not ``ok``).
+    ok : ndarray of bool
+        Both atoms present on this rank.
+    """
+    tag, x = eng.tags_and_positions()
+    order = np.argsort(tag, kind="stable")
+    st = tag[order]
+
+    def where(t):
+        p = np.clip(np.searchsorted(st, t), 0, len(st) - 1)
+        return order[p], st[p] == t
+
+    i1, ok1 = where(id1[cand] + 1)
+    i2, ok2 = where(id2[cand] + 1)
+    x1, x2 = x[i1], x[i2]
+    d = x2 - x1
+    dist = np.linalg.norm(d, axis=1)
+    r1, r2 = radii[id1[cand]], radii[id2[cand]]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cp = x1 + d * ((dist + r1 - r2) / (2 * dist))[:, None]
+    return cp, ok1 & ok2
+
+
 @dataclass(eq=False)
 class _Group:
     points: list[np.ndarray]
@@ -79,17 +122,7 @@ class AERecorder:
 
     # ------------------------------------------------------------------ hooks
     def _margin(self, eng: Engine) -> float:
-        """Room for motion since the start: a contact point moves at most the
-        largest particle displacement, so twice it (both ends) bounds the shift."""
-        nlocal, _ = eng.nall()
-        tag = eng.lmp.numpy.extract_atom("id", nelem=nlocal)
-        x = eng.lmp.numpy.extract_atom("x", nelem=nlocal, dim=3)
-        d = float(np.sqrt(np.max(np.sum((x - self.x0[tag - 1]) ** 2, axis=1)))) if nlocal else 0.0
-        if eng.size > 1:
-            from ..lammps_runtime import mpi
-
-            d = eng.comm.allreduce(d, op=mpi().MAX)
-        return 2.0 * d + 1e-9
+        return displacement_margin(eng, self.x0)
 
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
         margin = self._margin(eng)
@@ -111,23 +144,7 @@ class AERecorder:
         self._update_watch(step)
 
     def _contact_points_now(self, eng: Engine, cand: np.ndarray):
-        tag, x = eng.tags_and_positions()
-        order = np.argsort(tag, kind="stable")
-        st = tag[order]
-
-        def where(t):
-            p = np.clip(np.searchsorted(st, t), 0, len(st) - 1)
-            return order[p], st[p] == t
-
-        i1, ok1 = where(self.id1[cand] + 1)
-        i2, ok2 = where(self.id2[cand] + 1)
-        x1, x2 = x[i1], x[i2]
-        d = x2 - x1
-        dist = np.linalg.norm(d, axis=1)
-        r1, r2 = self.radii[self.id1[cand]], self.radii[self.id2[cand]]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            cp = x1 + d * ((dist + r1 - r2) / (2 * dist))[:, None]
-        return cp, ok1 & ok2
+        return contact_points_now(eng, self.id1, self.id2, self.radii, cand)
 
     def _update_watch(self, step: int) -> None:
         self.groups = [g for g in self.groups if g.close >= step]

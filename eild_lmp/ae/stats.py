@@ -128,7 +128,7 @@ def rupture_fit(magnitudes: np.ndarray, n_breaks: np.ndarray, min_breaks: int = 
     sel = nb >= min_breaks
     out = {"n_rupture_events": int(sel.sum()), "rupture_min_breaks": int(min_breaks), "slope": None,
            "intercept": None, "r2": None}
-    if sel.sum() >= 2 and np.ptp(np.log10(nb[sel])) > 0:
+    if sel.sum() >= 3 and np.ptp(np.log10(nb[sel])) > 0:  # two points always fit a line
         xs, ys = np.log10(nb[sel]), m[sel]
         slope, intercept = np.polyfit(xs, ys, 1)
         pred = intercept + slope * xs

@@ -40,6 +40,19 @@ class EildParameters:
     bootstrap: int = 1000
     seed: int = 0
 
+    def __post_init__(self):
+        # checked before the image is read: a bad option must not cost a segmentation
+        if not self.pixel_size_um > 0:
+            raise InputError(f"--pixel-size-um must be > 0, got {self.pixel_size_um}")
+        if not 0 < self.s <= 1:
+            raise InputError(f"--s (interaction factor of eq. 10) must be in (0, 1], got {self.s}")
+        if self.threshold != "otsu" and not (isinstance(self.threshold, float) and 0 <= self.threshold <= 1):
+            raise InputError(f"--threshold must be 'otsu' or a gray value in [0, 1], got {self.threshold!r}")
+        if self.min_area_px < 1 or self.min_distance_px < 1:
+            raise InputError("--min-area-px and --min-distance-px must be >= 1")
+        if self.bootstrap < 0:
+            raise InputError(f"--bootstrap must be >= 0, got {self.bootstrap}")
+
 
 def analyse(image_or_labels: np.ndarray, params: EildParameters):
     """Grains, edges and fit of an image (or label image) in memory.
@@ -112,7 +125,7 @@ def interacting_points(grains, s: float) -> list[np.ndarray]:
 
 def overlay_figure(image: np.ndarray, grains, s: float, pixel_size_um: float):
     """Grains outlined (white), interacting perimeter points (orange), centroids (cyan)."""
-    import matplotlib.pyplot as plt
+    from ..plots import plt
 
     h, w = image.shape
     fig, ax = plt.subplots(figsize=(8, 8 * h / max(w, 1)))
@@ -130,7 +143,7 @@ def overlay_figure(image: np.ndarray, grains, s: float, pixel_size_um: float):
 
 def histogram_figure(lengths: np.ndarray, fit):
     """Edge-length histogram (density) with the fitted Weibull density."""
-    import matplotlib.pyplot as plt
+    from ..plots import plt
 
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.hist(lengths, bins="auto", density=True, color="0.75", edgecolor="0.4", label=f"{len(lengths)} edges")

@@ -151,6 +151,10 @@ void BondJCFpm::init_style()
   if (!modify->get_fix_by_id(STATE_ID)) modify->add_fix(std::string(STATE_ID) + " all JCFPM/STATE");
   state = dynamic_cast<FixJCFpmState *>(modify->get_fix_by_id(STATE_ID));
   make_fixes();
+  // write_restart() runs on rank 0 only, so it cannot sum the per-rank break counts;
+  // the write_restart command initialises the system first, so sum them here (collective)
+  restart_totals[0] = breaks ? breaks->compute_vector(0) : 0.0;
+  restart_totals[1] = breaks ? breaks->compute_vector(1) : 0.0;
 }
 
 static inline double dot3(const double *a, const double *b)
@@ -346,9 +350,8 @@ void BondJCFpm::write_restart(FILE *fp)
 {
   // the break totals travel with the bond style, so that read_restart can recreate the
   // break log before any fix the input defines next (its order among fixes matters)
-  double totals[2] = {breaks ? breaks->compute_vector(0) : 0.0, breaks ? breaks->compute_vector(1) : 0.0};
   if (comm->me != 0) return;
-  fwrite(totals, sizeof(double), 2, fp);
+  fwrite(restart_totals, sizeof(double), 2, fp);
   int len = strlen(id_breaks) + 1;
   fwrite(&nreset, sizeof(int), 1, fp);
   fwrite(&len, sizeof(int), 1, fp);

@@ -29,6 +29,7 @@ class BondJCFpm : public Bond {
   FixJCFpmBreaks *breaks;
   char *id_breaks;
   int nreset;
+  double restart_totals[2] = {0.0, 0.0};    // global break counts at the last init (see init_style)
   void allocate();
   void make_fixes();
 };

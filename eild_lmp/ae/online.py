@@ -1,0 +1,209 @@
+"""AE events computed during the run: the algorithm fed live, nothing stored per step.
+
+The recorder (:mod:`eild_lmp.ae.recorder`) keeps the strain energy of every
+bond near a break at every step of its window, so the analyzer can later be
+run with any lambda: its size grows with (breaks x neighbours x window). On a
+paper-size beam with diffuse damage (Weibull shape 2: thousands of breaks,
+windows overlapping over most of the beam) that is tens of GB. This reporter
+instead runs :class:`~eild_lmp.ae.events.EventDetector` inside the run, with
+one lambda and clustering choice, in the natural order of
+:class:`~eild_lmp.ae.tables.TableView` (at each step all breaks in bond order,
+then every open event; a bond that breaks keeps its energy of the step before),
+so it writes the same events the analyzer would find in a recording of the
+same run. It asks the engine, at each step, only for the energies of the bonds
+in open events' neighbour lists and of the new breaks' candidates.
+
+Files written into ``RUN_DIR/ae/``: ``online_events.csv`` (the events, as
+:func:`~eild_lmp.ae.replay.events_frame`) and ``recording.json`` (``mode =
+"online"``, lambda, clustering, counts).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..engine import BondStates, Breaks, Engine
+from .events import EventDetector, View
+from .recorder import contact_points_now, displacement_margin
+
+
+class _LiveView(View):
+    """What the detector sees at the current step of a running simulation."""
+
+    def __init__(self, owner: "OnlineAE"):
+        self.o = owner
+
+    def schedule(self, step, breaks, open_events):
+        return [("break", b) for b in breaks] + [("evaluate_open", None)]
+
+    def radius_sum(self, bond):
+        return float(self.o.radius_sum[bond])
+
+    def candidates(self, step, bond, radius):
+        j, cp = self.o.cand[bond]
+        d = np.linalg.norm(cp - self.o.point[bond], axis=1)
+        sel = np.flatnonzero((d < radius) & (d != 0))
+        sel = sel[np.argsort(d[sel], kind="stable")]
+        j = j[sel]
+        return j, self.o.bstep[j] <= step
+
+    def energies(self, step, bonds, at):
+        o = self.o
+        e = o.e_now[bonds]
+        gone = o.bstep[bonds] <= step
+        if gone.any():
+            e = e.copy()
+            e[gone] = o.frozen[bonds[gone]]
+        return e
+
+    def contact_points(self, step, bonds, at):
+        return np.array([self.o.point[int(b)] for b in bonds])
+
+
+class OnlineAE:
+    """Reporter: clustered AE events detected while the run goes.
+
+    Parameters
+    ----------
+    specimen
+        The bonded specimen.
+    lam
+        Spatial window factor lambda.
+    cluster
+        Cluster breaks into events.
+    vp
+        P-wave speed [m/s].
+    dt
+        Time step [s].
+    log_base
+        Magnitude logarithm (``"ln"`` as Yade, or ``"log10"``).
+    directory
+        ``RUN_DIR/ae``.
+    """
+
+    every = 1
+
+    def __init__(self, specimen, lam: float, cluster: bool, vp: float, dt: float, log_base: str = "ln",
+                 directory: Path | None = None):
+        b = specimen.bonds
+        n = len(b)
+        self.lam, self.cluster, self.vp, self.dt, self.log_base = float(lam), bool(cluster), float(vp), float(dt), log_base
+        self.radius_sum = b.r1 + b.r2
+        self.radii = specimen.packing.radii
+        self.id1, self.id2 = b.id1, b.id2
+        self.x0 = specimen.packing.positions
+        self.tree = cKDTree(b.contact_points(self.x0))
+        self.directory = Path(directory) if directory is not None else None
+        self.det = EventDetector(lam, vp, dt, cluster, log_base, forget_closed=True)
+        self.view = _LiveView(self)
+        self.bstep = np.full(n, np.iinfo(np.int64).max // 4, np.int64)
+        self.e_now = np.zeros(n)
+        self.e_last = np.full(n, np.nan)  # energy at the last probed step (frozen at a break)
+        self.frozen = np.full(n, np.nan)
+        self.point: dict[int, np.ndarray] = {}
+        self.cand: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.pending: list[int] = []
+        self.margin_max = 0.0
+        self.probed_steps = 0
+        self.max_watched = 0
+        self._watched = np.empty(0, np.int64)
+        self._dirty = False
+
+    # ------------------------------------------------------------------ hooks
+    def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
+        margin = displacement_margin(eng, self.x0)
+        self.margin_max = max(self.margin_max, margin)
+        for bond, p in zip(breaks.bond_id, breaks.contact_point):
+            bond = int(bond)
+            self.bstep[bond] = step
+            self.frozen[bond] = self.e_last[bond]
+            self.point[bond] = np.asarray(p, float)
+            r = self.lam * self.radius_sum[bond]
+            cand = np.asarray(self.tree.query_ball_point(p, r + margin), dtype=np.int64)
+            cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand)
+            cand, cp = cand[ok], cp[ok]
+            if eng.size > 1:
+                parts = eng.comm.allgather((cand, cp))
+                cand = np.concatenate([c for c, _ in parts])
+                cp = np.concatenate([q for _, q in parts]) if len(cand) else np.empty((0, 3))
+            cand, first = np.unique(cand, return_index=True)  # ghost copies; a rank-count-free order
+            self.cand[bond] = (cand, cp[first])
+            self.pending.append(bond)
+        self._dirty = True
+
+    def watch(self, eng: Engine, step: int) -> np.ndarray:
+        if self._dirty:
+            parts = [e.nearby_array if e.nearby_array is not None and len(e.nearby_array) == len(e.nearby)
+                     else np.asarray(e.nearby, np.int64) for e in self.det.open_events]
+            parts += [self.cand[b][0] for b in self.pending]
+            w = np.unique(np.concatenate(parts)) if parts else np.empty(0, np.int64)
+            self._watched = w[self.bstep[w] > step]  # a broken bond is read from `frozen`
+            self._dirty = False
+            self.max_watched = max(self.max_watched, len(self._watched))
+        return self._watched
+
+    def on_states(self, eng: Engine, step: int, states: BondStates) -> None:
+        bid, e = states.bond_id, states.energy
+        if eng.size > 1:
+            parts = eng.comm.allgather((bid, e))
+            bid = np.concatenate([p[0] for p in parts])
+            e = np.concatenate([p[1] for p in parts])
+        self.e_now[bid] = e
+        self.e_last[bid] = e
+        self.probed_steps += 1
+
+    def on_step(self, eng: Engine, step: int) -> None:
+        if not (self.pending or self.det.open_events):
+            return
+        n_open, had_breaks = len(self.det.open_events), bool(self.pending)
+        self.det.process(self.view, step, self.pending)
+        for b in self.pending:
+            del self.cand[b]  # a break's candidates are read only at its own step
+        self.pending = []
+        # new events and joins grow the neighbour lists, closed events shrink them
+        if had_breaks or len(self.det.open_events) != n_open:
+            self._dirty = True
+
+    # ------------------------------------------------------------------ state
+    def checkpoint(self, eng: Engine):
+        if eng.rank != 0:
+            return None
+        return {"det": self.det, "bstep": self.bstep, "e_now": self.e_now, "e_last": self.e_last,
+                "frozen": self.frozen, "point": self.point, "margin_max": self.margin_max,
+                "probed_steps": self.probed_steps, "max_watched": self.max_watched}
+
+    def restore(self, eng: Engine, state) -> None:
+        for k, v in state.items():
+            setattr(self, k, v)
+        self.view = _LiveView(self)
+        self._dirty = True
+
+    # ------------------------------------------------------------------ output
+    def write(self, eng: Engine) -> dict:
+        """Write ``online_events.csv`` and ``recording.json`` (rank 0)."""
+        from ..rundir import write_csv, write_json
+        from .replay import events_frame
+
+        cat = self.det.catalogue()
+        info = {
+            "mode": "online",
+            "lambda": self.lam,
+            "lambda_max": self.lam,
+            "clustered": self.cluster,
+            "magnitude_log": self.log_base,
+            "vp_m_s": self.vp,
+            "dt_s": self.dt,
+            "n_events_started": int(cat.started),
+            "n_events_written": int(len(cat.written())),
+            "candidate_margin_max_m": self.margin_max,
+            "probed_steps": int(self.probed_steps),
+            "max_watched_bonds": int(self.max_watched),
+        }
+        if eng.rank == 0 and self.directory is not None:
+            self.directory.mkdir(parents=True, exist_ok=True)
+            write_csv(self.directory / "online_events.csv", events_frame(cat, self.dt))
+            write_json(self.directory / "recording.json", info)
+        return info

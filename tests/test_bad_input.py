@@ -1,0 +1,214 @@
+"""The bad-input battery: every malformed scene, file or argument gets a specific
+message naming the key or line, exit status 2, and nothing on disk changes."""
+
+import copy
+import hashlib
+import tomllib
+
+import numpy as np
+import pytest
+import tomli_w
+
+from eild_lmp import cli
+
+from .conftest import SMALL_SCENE
+
+BASE = tomllib.loads(SMALL_SCENE.read_text())
+
+
+def _set(path, value):
+    def edit(d, tmp):
+        sec, key = path.split(".")
+        d[sec][key] = value
+    return edit
+
+
+def _del(path):
+    def edit(d, tmp):
+        sec, key = path.split(".")
+        del d[sec][key]
+    return edit
+
+
+def _packing(text):
+    def edit(d, tmp):
+        (tmp / "pack.txt").write_text(text)
+        d["specimen"]["packing_file"] = str(tmp / "pack.txt")
+    return edit
+
+
+def _alpha(text):
+    """An alpha file for a 3-sphere packing (pairs 0-1, 1-2 bonded)."""
+    def edit(d, tmp):
+        _packing("0.000 0.000 0.000 0.0015\n0.000 0.003 0.000 0.0015\n0.000 0.006 0.000 0.0015\n")(d, tmp)
+        (tmp / "alpha.txt").write_text(text)
+        het = d["heterogeneity"]
+        for k in ("weibull_shape", "weibull_scale", "seed"):
+            het.pop(k, None)
+        het["alpha_file"] = str(tmp / "alpha.txt")
+    return edit
+
+
+def _both(*edits):
+    def edit(d, tmp):
+        for e in edits:
+            e(d, tmp)
+    return edit
+
+
+SCENES = [
+    # (case, edit, what the message must name)
+    ("missing key", _del("specimen.length_mm"), "[specimen] length_mm: required key is missing"),
+    ("missing section", lambda d, t: d.pop("material"), "material: required key is missing"),
+    ("unknown key", _set("specimen.lenght_mm", 60.0), "[specimen] lenght_mm: unknown key"),
+    ("wrong type", _set("material.young_GPa", "fifty"), "[material] young_GPa"),
+    ("units: GPa given in Pa", _set("material.young_GPa", 50e9), "[material] young_GPa"),
+    ("piston too fast to be quasi-static", _set("loading.piston_velocity_m_s", 300.0), "piston_velocity_m_s"),
+    ("negative size", _set("specimen.height_mm", -20.0), "[specimen] height_mm"),
+    ("zero depth", _set("specimen.depth_mm", 0.0), "[specimen] depth_mm"),
+    ("radius range inverted", _both(_set("specimen.radius_min_mm", 2.0), _set("specimen.radius_max_mm", 1.0)),
+     "radius_min_mm"),
+    ("specimen thinner than a sphere", _set("specimen.depth_mm", 2.0), "depth_mm"),
+    ("gamma_int violates the limit", _set("material.interaction_range", 1.7), "gamma_int < (Rmin+Rmax)/Rmax"),
+    ("gamma_int below 1", _set("material.interaction_range", 0.9), "interaction_range"),
+    ("shape zero", _set("heterogeneity.weibull_shape", 0.0), "weibull_shape"),
+    ("shape negative", _set("heterogeneity.weibull_shape", -2.0), "weibull_shape"),
+    ("shape a word", _set("heterogeneity.weibull_shape", "big"), "weibull_shape"),
+    ("cutoffs inverted", _both(_set("heterogeneity.cutoff_min", 5.0), _set("heterogeneity.cutoff_max", 0.5)),
+     "cutoffs inverted"),
+    ("friction out of range", _set("material.friction_deg", 95.0), "friction_deg"),
+    ("dt negative", _set("solver.dt_s", -1e-7), "[solver] dt_s"),
+    ("damping 1", _set("solver.damping", 1.0), "[solver] damping"),
+    ("unknown bond law", _set("solver.bond_law", "hooke"), "[solver] bond_law"),
+    ("loader with 2 sides", lambda d, t: d["loading"].update(loader_shape="polygon", loader_segments=2),
+     "loader_segments"),
+    ("AE lambda above what is recorded", lambda d, t: d.setdefault("ae", {}).update(lambda_analysis=6.0),
+     "lambda_analysis"),
+    ("bad scene name", lambda d, t: d.update(name="my beam"), "name"),
+    ("packing file missing", lambda d, t: d["specimen"].update(packing_file=str(t / "nowhere.txt")),
+     "packing_file: file not found"),
+    ("packing NaN", _packing("0 0 0 0.0015\n0 0.003 nan 0.0015\n"), "line 2: non-finite"),
+    ("packing short line", _packing("0 0 0 0.0015\n0 0.003 0.0015\n"), "line 2: expected 4 numbers"),
+    ("packing negative radius", _packing("0 0 0 0.0015\n0 0.003 0 -0.0015\n"), "line 2: radius must be > 0"),
+    ("packing overlap beyond tolerance", _packing("0 0 0 0.0015\n0 0.001 0 0.0015\n0 0.004 0 0.0015\n"),
+     "overlap"),
+    ("alpha unknown pair", _alpha("0 1 1.0\n1 2 1.0\n0 2 1.0\n"), "line 3: pair (0, 2) is not a bond"),
+    ("alpha missing bonds", _alpha("0 1 1.0\n"), "have no alpha"),
+    ("alpha not a number", _alpha("0 1 1.0\n1 2 big\n"), "line 2"),
+    ("eild summary missing", lambda d, t: (d["heterogeneity"].pop("weibull_shape"),
+                                           d["heterogeneity"].update(eild=str(t / "eild.json"))),
+     "eild: file not found"),
+]
+
+
+def _snapshot(*roots):
+    out = {}
+    for root in roots:
+        for p in sorted(root.rglob("*")):
+            if p.is_file():
+                out[p] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+@pytest.fixture
+def existing_run(tmp_path):
+    """A directory that looks like an earlier run, with a result that must survive."""
+    d = tmp_path / "existing"
+    (d / "deck").mkdir(parents=True)
+    (d / "scene.toml").write_text('name = "earlier"\n')
+    (d / "summary.json").write_text('{"status": "completed", "peak_load_N": 123.0}\n')
+    return d
+
+
+def _main(capsys, *args) -> tuple[int, str]:
+    code = cli.main([str(a) for a in args])
+    return code, capsys.readouterr().err
+
+
+@pytest.mark.parametrize("case,edit,expect", SCENES, ids=[c[0] for c in SCENES])
+def test_bad_scene(tmp_path, capsys, existing_run, case, edit, expect):
+    data = copy.deepcopy(BASE)
+    edit(data, tmp_path)
+    scene = tmp_path / "bad.toml"
+    scene.write_text(tomli_w.dumps(data))
+    before = _snapshot(tmp_path, SMALL_SCENE.parent)
+    for args in (["run", scene, "--out", tmp_path / "new"], ["deck", scene, "--out", tmp_path / "new"],
+                 ["run", scene, "--out", existing_run, "--force"]):
+        code, err = _main(capsys, *args)
+        assert code == 2, (case, err)
+        assert expect in err, (case, err)
+        assert not (tmp_path / "new").exists()
+        assert _snapshot(tmp_path, SMALL_SCENE.parent) == before
+
+
+def test_not_toml_and_missing_scene(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[specimen\nlength_mm = 1\n")
+    code, err = _main(capsys, "run", bad, "--out", tmp_path / "o")
+    assert code == 2 and "not valid TOML" in err and "line 1" in err
+    code, err = _main(capsys, "run", tmp_path / "none.toml", "--out", tmp_path / "o")
+    assert code == 2 and "scene file not found" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_existing_output_is_never_overwritten(tmp_path, capsys, existing_run):
+    before = _snapshot(existing_run)
+    for cmd in (["run", SMALL_SCENE, "--out", existing_run], ["deck", SMALL_SCENE, "--out", existing_run]):
+        code, err = _main(capsys, *cmd)
+        assert code == 2 and "exists" in err and "--force" in err
+    assert _snapshot(existing_run) == before
+    # a non-empty directory that is not a run is refused even with --force
+    other = tmp_path / "thesis"
+    other.mkdir()
+    (other / "chapter1.tex").write_text("precious")
+    code, err = _main(capsys, "run", SMALL_SCENE, "--out", other, "--force")
+    assert code == 2 and (other / "chapter1.tex").read_text() == "precious"
+    # a file in the way
+    f = tmp_path / "afile"
+    f.write_text("x")
+    code, err = _main(capsys, "deck", SMALL_SCENE, "--out", f)
+    assert code == 2 and f.read_text() == "x"
+
+
+@pytest.mark.parametrize("args,expect", [
+    (["run", SMALL_SCENE, "--out", "{tmp}/o", "--checkpoint-every", "-5"], "checkpoint-every"),
+    (["resume", "{tmp}"], "no checkpoint"),
+    (["ae", "{tmp}"], "no summary.json"),
+    (["ae", "{tmp}", "--lambda", "-1"], "--lambda must be > 0"),
+    (["paraview", "{tmp}"], "not a run directory"),
+    (["report", "{tmp}"], "not a study directory"),
+    (["eild", "{tmp}/none.png", "--pixel-size-um", "1", "--out", "{tmp}/e"], "not found"),
+    (["eild", "{img}", "--pixel-size-um", "0", "--out", "{tmp}/e"], "--pixel-size-um must be > 0"),
+    (["eild", "{img}", "--pixel-size-um", "1", "--threshold", "1.5", "--out", "{tmp}/e"], "--threshold"),
+    (["eild", "{img}", "--pixel-size-um", "1", "--s", "-0.2", "--out", "{tmp}/e"], "--s (interaction factor"),
+    (["weibull", "{tmp}/none.txt"], "cannot read"),
+    (["plot-heterogeneity", "--shapes", "2,-1", "--out", "{tmp}/h"], "--shapes"),
+    (["study", SMALL_SCENE.parent / "paper_study.toml", "--out", "{tmp}/s", "--scale", "2"], "--scale"),
+])
+def test_bad_arguments(tmp_path, capsys, args, expect):
+    from skimage import io
+
+    img = tmp_path / "img.png"
+    io.imsave(img, (np.random.default_rng(0).random((40, 40)) * 255).astype(np.uint8), check_contrast=False)
+    before = _snapshot(tmp_path)
+    code, err = _main(capsys, *[str(a).format(tmp=tmp_path, img=img) for a in args])
+    assert code == 2 and expect in err, err
+    assert _snapshot(tmp_path) == before
+
+
+def test_empty_and_unreadable_images(tmp_path, capsys):
+    from skimage import io
+
+    black = tmp_path / "black.png"
+    io.imsave(black, np.zeros((60, 60), np.uint8), check_contrast=False)
+    junk = tmp_path / "junk.tif"
+    junk.write_bytes(b"\x00\x01 definitely not a tiff")
+    for img, expect in ((black, "no contrast"), (junk, "cannot read image")):
+        code, err = _main(capsys, "eild", img, "--pixel-size-um", "2", "--out", tmp_path / "e")
+        assert code == 2 and expect in err, err
+        assert not (tmp_path / "e").exists()
+
+
+def test_battery_size():
+    """The issue asks for the battery's size in the closing note: keep it visible."""
+    assert len(SCENES) >= 30
