@@ -1,4 +1,4 @@
-"""What in-run AE recording costs: the same scene to failure with [ae] on and off.
+"""What in-run AE costs: the same scene to failure with [ae] off, recorded, and detected online.
 
     python benchmarks/ae_overhead.py [--scene inputs/three_point_bending_small.toml] [--repeats 2] [--ranks 1]
 """
@@ -20,23 +20,25 @@ def main() -> None:
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="eild_aeov_"))
     rows = []
-    for ae in (False, True):
-        sc = scene_variant(Path(args.scene), {"ae": {"enabled": ae}}, tmp, f"ae_{'on' if ae else 'off'}")
+    modes = {"off": {"enabled": False}, "record": {"enabled": True, "mode": "record"},
+             "online": {"enabled": True, "mode": "online"}}
+    for label, ae in modes.items():
+        sc = scene_variant(Path(args.scene), {"ae": ae}, tmp, f"ae_{label}")
         for k in range(args.repeats):
-            s = run(sc, args.ranks, tmp / f"ae{int(ae)}_{k}")
-            rec = s.get("ae_recording", {})
-            rows.append({"ae": "on" if ae else "off", "repeat": k, "steps": s["steps"], "wall": s["wall_run_s"],
+            s = run(sc, args.ranks, tmp / f"ae_{label}_{k}")
+            rec = s.get("ae_recording", {}) or {}
+            rows.append({"ae": label, "repeat": k, "steps": s["steps"], "wall": s["wall_run_s"],
                          "breaks": s["broken_total"], "probed": rec.get("probed_steps"),
-                         "samples": rec.get("n_energy_samples")})
+                         "samples": rec.get("n_energy_samples"), "mb": max(s["memory_peak_mb_per_rank"])})
             print(rows[-1], flush=True)
-    off = min(r["wall"] / r["steps"] for r in rows if r["ae"] == "off")
-    on = min(r["wall"] / r["steps"] for r in rows if r["ae"] == "on")
+    best = {m: min(r["wall"] / r["steps"] for r in rows if r["ae"] == m) for m in modes}
     print()
     print(table(rows, [("ae", "AE", "{}"), ("repeat", "run", "{}"), ("steps", "steps", "{}"),
                        ("wall", "run s", "{:.2f}"), ("breaks", "breaks", "{}"), ("probed", "probed steps", "{}"),
-                       ("samples", "energy samples", "{}")]))
-    print(f"\nper-step cost, best of {args.repeats}: AE off {1e6 * off:.1f} us, AE on {1e6 * on:.1f} us "
-          f"-> AE overhead {100 * (on / off - 1):.1f} %")
+                       ("samples", "energy samples", "{}"), ("mb", "peak MB/rank", "{:.0f}")]))
+    print(f"\nper-step cost, best of {args.repeats}: off {1e6 * best['off']:.1f} us; record "
+          f"{1e6 * best['record']:.1f} us ({100 * (best['record'] / best['off'] - 1):+.1f} %); online "
+          f"{1e6 * best['online']:.1f} us ({100 * (best['online'] / best['off'] - 1):+.1f} %)")
 
 
 if __name__ == "__main__":

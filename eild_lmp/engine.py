@@ -478,10 +478,16 @@ class Engine:
         dict
             ``stopped_by`` ('stop_rule', 'max_deflection', 'abort'), step counts, wall times.
         """
+        import gc
+
         self._install()
         for r in self.reporters:
             if hasattr(r, "start"):
                 r.start(self)
+        # the specimen's arrays and tables are long-lived: keep the collector from re-scanning
+        # them on every full collection during the loop (measured: 5 % of a small run)
+        gc.collect()
+        gc.freeze()
         t0 = time.perf_counter()
         target = self.plan.max_steps
         start = self.current_step()
