@@ -5,8 +5,9 @@
 Runs the scene with dt = f x dt_crit (dt_crit: the smallest sqrt(m/K) of eild_lmp.timestep)
 for each fraction f and prints, per run: completed or failed (and why, at which step), the
 peak load and its change from the smallest f, breaks, steps and wall time. The stability
-guard stops a run at the first non-finite value or runaway particle speed; LAMMPS stops
-one whose bonded atoms fly out of the ghost cutoff.
+guard stops a run at the first non-finite value, runaway particle speed or (above the
+critical step) a burst of breaks; LAMMPS stops one whose bonded atoms fly out of the ghost
+cutoff.
 """
 
 from __future__ import annotations

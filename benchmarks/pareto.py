@@ -22,12 +22,15 @@ from _common import ROOT, run, scene_variant, table
 
 
 def variants(ref_fraction: float) -> list[tuple[str, dict]]:
-    v = [(f"dt {f:g} dt_crit", {"solver": {"dt_s": None, "timestep_fraction": f}})
+    # every variant records AE (the mode the table was first measured in) except the last, so
+    # the AE mode is one setting like the others whatever `auto` picks for the scene
+    rec = {"ae": {"mode": "record"}}
+    v = [(f"dt {f:g} dt_crit", {"solver": {"dt_s": None, "timestep_fraction": f}, **rec})
          for f in (ref_fraction, 0.1, 0.2, 0.3, 0.4)]
-    v += [(f"damping {d:g}", {"solver": {"dt_s": None, "damping": d}}) for d in (0.1, 0.3)]
-    v += [(f"skin {k:g} Rmin", {"solver": {"dt_s": None, "neighbor_skin_mm": k * 1.125}}) for k in (0.03, 0.3)]
-    v += [(f"record every {n}", {"solver": {"dt_s": None, "record_every": n}}) for n in (1, 50)]
-    # the medium scene records AE (auto mode below 20 000 bonds); online detection is the alternative
+    v += [(f"damping {d:g}", {"solver": {"dt_s": None, "damping": d}, **rec}) for d in (0.1, 0.3)]
+    v += [(f"skin {k:g} Rmin", {"solver": {"dt_s": None, "neighbor_skin_mm": k * 1.125}, **rec})
+          for k in (0.03, 0.3)]
+    v += [(f"record every {n}", {"solver": {"dt_s": None, "record_every": n}, **rec}) for n in (1, 50)]
     v += [("AE online", {"solver": {"dt_s": None}, "ae": {"mode": "online"}})]
     return v
 

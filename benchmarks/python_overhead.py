@@ -5,8 +5,11 @@
 1. `eild-lmp deck`: specimen and deck only (deck generation);
 2. the plain LAMMPS executable on that deck (`lmp -in deck/in.eild`): the bare run, no AE;
 3. `eild-lmp run` of the same scene: deck generation, the run with every reporter (break log,
-   stop rule, stability guard, AE sampling or online detection) and the AE analysis.
-Both runs stop by the same rule at the same step (checked). The overhead is (3) / (2) - 1.
+   stop rule, stability guard, AE sampling or online detection) and the AE analysis;
+4. `eild-lmp run` with `[ae] enabled = false`: the Python layer alone (break log, stop rule,
+   stability guard), the same work as the bare run.
+All runs stop by the same rule at the same step (checked). The overhead is (3) / (2) - 1 and
+(4) / (2) - 1.
 """
 
 from __future__ import annotations
@@ -19,7 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import BIN, ROOT
+
+from _common import BIN, ROOT, scene_variant
 
 
 def timed(cmd, cwd=None):
@@ -37,6 +41,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=1)
     args = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="eild_pyov_"))
+    noae_scene = scene_variant(Path(args.scene), {"ae": {"enabled": False}}, tmp, "ae_off")
     mpi = [str(BIN / "mpirun"), "-np", str(args.ranks)] if args.ranks > 1 else []
     rows = []
     for k in range(args.repeats):
@@ -49,18 +54,27 @@ def main() -> None:
         run_dir = tmp / f"run{k}"
         t_run = timed(mpi + [str(BIN / "eild-lmp"), "run", args.scene, "--out", str(run_dir), "--no-progress"])
         s = json.loads((run_dir / "summary.json").read_text())
-        rows.append((t_deck, t_lmp, bare_loop, bare_steps, t_run, s))
+        noae_dir = tmp / f"noae{k}"
+        t_noae = timed(mpi + [str(BIN / "eild-lmp"), "run", str(noae_scene), "--out", str(noae_dir), "--no-progress"])
+        s0 = json.loads((noae_dir / "summary.json").read_text())
+        rows.append((t_deck, t_lmp, bare_loop, bare_steps, t_run, s, t_noae, s0))
+        # summary "steps" counts every step run, the post-peak steps included
         print(f"deck {t_deck:.1f} s; bare lmp {t_lmp:.1f} s ({bare_steps} steps, loop {bare_loop:.1f} s); "
-              f"eild-lmp run {t_run:.1f} s ({s['steps'] + (s['plan']['post_steps'] or 0)} steps, "
-              f"LAMMPS loop incl. reporters {s['wall_run_s']:.1f} s)", flush=True)
-    t_deck, t_lmp, bare_loop, bare_steps, t_run, s = min(rows, key=lambda r: r[4])
-    steps = s["steps"] + s["plan"]["post_steps"]
-    print(f"\nsame steps: {'yes' if steps == bare_steps else f'no ({steps} vs {bare_steps})'}")
+              f"eild-lmp run {t_run:.1f} s ({s['steps']} steps, loop {s['wall_run_s']:.1f} s); "
+              f"AE off {t_noae:.1f} s ({s0['steps']} steps, loop {s0['wall_run_s']:.1f} s)", flush=True)
+    t_deck, t_lmp, bare_loop, bare_steps, t_run, s, t_noae, s0 = min(rows, key=lambda r: r[4])
+    for name, summ in (("AE on", s), ("AE off", s0)):
+        same = "yes" if summ["steps"] == bare_steps else f"no ({summ['steps']} vs {bare_steps})"
+        print(f"same steps as bare, {name}: {same}")
+    print(f"AE mode of the default run: {s['plan'].get('ae_mode', '?')}")
     print(f"bare LAMMPS, whole process:     {t_lmp:8.1f} s")
     print(f"eild-lmp run, whole process:    {t_run:8.1f} s  -> Python layer adds {100 * (t_run / t_lmp - 1):+.1f} %")
     print(f"  of which deck generation:     {s['wall_setup_s']:8.1f} s (eild-lmp deck alone: {t_deck:.1f} s)")
     print(f"  loop with reporters vs bare:  {s['wall_run_s']:8.1f} s vs {bare_loop:.1f} s "
           f"({100 * (s['wall_run_s'] / bare_loop - 1):+.1f} %)")
+    print(f"eild-lmp run, AE off:           {t_noae:8.1f} s  -> Python layer adds {100 * (t_noae / t_lmp - 1):+.1f} %")
+    print(f"  loop with reporters vs bare:  {s0['wall_run_s']:8.1f} s vs {bare_loop:.1f} s "
+          f"({100 * (s0['wall_run_s'] / bare_loop - 1):+.1f} %)")
 
 
 if __name__ == "__main__":

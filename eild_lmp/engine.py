@@ -55,6 +55,11 @@ class Breaks:
     mode: np.ndarray | None = None  # 1 tensile, 2 shear, when the bond law says
     fn: np.ndarray | None = None  # force state that broke the bond [N], tension +
     fs: np.ndarray | None = None
+    steps: np.ndarray | None = None  # step of each break; differs from ``step`` when read every N steps
+
+    def __post_init__(self):
+        if self.steps is None:
+            self.steps = np.full(len(self.bond_id), self.step, np.int64)
 
     def __len__(self) -> int:
         return len(self.bond_id)
@@ -161,13 +166,15 @@ class Engine:
         self.reporters.extend(reporters)
 
     def _install(self) -> None:
-        every = min((r.every for r in self.reporters), default=0)
-        if not every:
+        if not self.reporters:
             return
-        if every != self.brk_every:
+        # the hook runs whenever the breakage buffer is read: a reporter's interval must be a multiple
+        every = self.brk_every
+        bad = [type(r).__name__ for r in self.reporters if getattr(r, "every", None) and r.every % every]
+        if bad:
             raise ValueError(
-                f"reporters want every {every} steps but the breakage buffer is read every "
-                f"{self.brk_every}: start the engine with brk_every = {every}"
+                f"reporters {bad} want intervals that are not multiples of the breakage-buffer interval "
+                f"{every}: start the engine with brk_every = 1"
             )
         if any(hasattr(r, "watch") for r in self.reporters):
             self._make_probe()
@@ -204,6 +211,20 @@ class Engine:
         x = self.lmp.numpy.extract_atom("x", nelem=nall, dim=3)
         return tag, x
 
+    def gather(self, *arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Concatenate 1-D arrays over ranks in rank order (collective; buffer-based, no pickling)."""
+        if self.size == 1:
+            return arrays
+        counts = np.zeros(self.size, np.int64)
+        self.comm.Allgather(np.array([len(arrays[0])], np.int64), counts)
+        out = []
+        for a in arrays:
+            a = np.ascontiguousarray(a)
+            buf = np.empty(int(counts.sum()), a.dtype)
+            self.comm.Allgatherv(a, (buf, counts))
+            out.append(buf)
+        return tuple(out)
+
     def global_scalar(self, compute_id: str) -> float:
         """A global scalar compute (collective: call on every rank)."""
         return float(self.lmp.extract_compute(compute_id, self._GLOBAL, self._SCALAR))
@@ -227,7 +248,7 @@ class Engine:
         p = lib.lammps_extract_fix(self.lmp.lmp, b"brk", self._LOCAL, self._ROWS, 0, 0)
         rows = ctypes.cast(p, ctypes.POINTER(ctypes.c_int))[0] if p else 0
         jcfpm = self.plan.bond_law == "jcfpm"
-        local = np.empty((0, 7 if jcfpm else 4))
+        local = np.empty((0, 8 if jcfpm else 5))
         if rows:
             arr = self.lmp.numpy.extract_fix("brk", self._LOCAL, self._ARRAY, nrow=rows)
             arr = np.array(arr[:rows], copy=True)
@@ -239,20 +260,26 @@ class Engine:
             t1, t2 = arr[:, 1].astype(np.int64), arr[:, 2].astype(np.int64)
             bid = self.bond_ids(t1, t2)
             if jcfpm:  # step id1 id2 contact point, mode fn fs: all from the bond law
-                local = np.column_stack([bid, arr[:, 3:9]])
+                local = np.column_stack([bid, arr[:, 3:9], arr[:, 0]])
             else:  # step id1 id2 x y z (centre of mass): the contact point is computed here
-                local = np.column_stack([bid, self._contact_points(t1, t2, arr[:, 3:6])])
+                local = np.column_stack([bid, self._contact_points(t1, t2, arr[:, 3:6]), arr[:, 0]])
         if self.size > 1:
-            parts = self.comm.allgather(local)
-            local = np.vstack(parts) if any(len(p) for p in parts) else local
+            # most steps break nothing: a buffer reduction is ten times cheaper than a pickled gather
+            mine = np.array([len(local)], np.int64)
+            total = np.zeros(1, np.int64)
+            self.comm.Allreduce(mine, total)
+            if total[0]:
+                parts = self.comm.allgather(local)
+                local = np.vstack([p for p in parts if len(p)])
         if len(local) == 0:
             return Breaks(step, np.empty(0, np.int64), np.empty((0, 3)))
         bid = local[:, 0].astype(np.int64)
         uniq, first = np.unique(bid, return_index=True)
+        rows_ = local[first]
+        steps = rows_[:, -1].astype(np.int64)
         if jcfpm:
-            rows_ = local[first]
-            return Breaks(step, uniq, rows_[:, 1:4], rows_[:, 4].astype(int), rows_[:, 5], rows_[:, 6])
-        return Breaks(step, uniq, local[first, 1:4])
+            return Breaks(step, uniq, rows_[:, 1:4], rows_[:, 4].astype(int), rows_[:, 5], rows_[:, 6], steps)
+        return Breaks(step, uniq, rows_[:, 1:4], steps=steps)
 
     def _contact_points(self, t1, t2, fallback):
         tag, x = self.tags_and_positions()
@@ -369,7 +396,7 @@ class Engine:
             for r in self.reporters:
                 if hasattr(r, "on_breaks"):
                     r.on_breaks(self, step, breaks)
-        due = [r for r in self.reporters if step % r.every == 0]
+        due = [r for r in self.reporters if not getattr(r, "every", None) or step % r.every == 0]
         if self._probe is not None:
             asks = [a for a in (r.watch(self, step) for r in due if hasattr(r, "watch")) if len(a)]
             if asks:
@@ -534,6 +561,9 @@ class Engine:
         }
 
     def close(self) -> None:
+        import gc
+
+        gc.unfreeze()  # what run() froze may be garbage now (a study runs several cases in one process)
         try:
             self.lmp.close()
         except Exception:  # pragma: no cover - best effort at shutdown

@@ -113,8 +113,10 @@ def temporal_window(lam: float, radius_sum, vp: float, dt: float):
     return np.floor(lam * np.asarray(radius_sum) / (vp * dt)).astype(np.int64)
 
 
-#: bonds above which ``[ae] mode = "auto"`` detects events online instead of recording energies
-AE_RECORD_MAX_BONDS = 20000
+#: bonds above which ``[ae] mode = "auto"`` detects events online instead of recording energies:
+#: on the medium beam (18 511 bonds) online detection gave the same events 27 % faster
+#: (docs/performance.md); below this size recording costs little and allows any lambda later
+AE_RECORD_MAX_BONDS = 5000
 
 
 def resolve_ae_mode(mode: str, n_bonds: int) -> str:

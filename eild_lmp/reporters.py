@@ -8,6 +8,7 @@ them after the run.
 
 from __future__ import annotations
 
+import collections
 import math
 import time
 
@@ -20,7 +21,7 @@ from .engine import Breaks, Engine
 class BreakLog:
     """Collects every break: step, bond and contact point (identical on all ranks)."""
 
-    every = 1
+    every = None  # breaks arrive whenever the engine reads them; no interval of its own
 
     def __init__(self):
         self.steps: list[np.ndarray] = []
@@ -30,7 +31,7 @@ class BreakLog:
         self.count = 0
 
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
-        self.steps.append(np.full(len(breaks), step, np.int64))
+        self.steps.append(np.asarray(breaks.steps, np.int64))
         self.bonds.append(breaks.bond_id)
         self.points.append(breaks.contact_point)
         if breaks.mode is not None:
@@ -235,15 +236,42 @@ class StabilityGuard:
     speed_limit
         Largest physically plausible particle speed [m/s].
     dt, dt_critical
-        For the message.
+        Time step and its critical estimate [s].
+    n_bonds
+        Bonds in the specimen.
+    burst_steps
+        Above the critical step, more than ``burst_fraction`` of all bonds
+        breaking within this many steps is an instability: a time step twice
+        the critical one breaks the whole specimen in a few hundred steps
+        without any particle getting fast (measured on the medium beam).
     """
 
-    def __init__(self, every: int, speed_limit: float, dt: float, dt_critical: float):
+    burst_fraction = 0.25
+
+    def __init__(self, every: int, speed_limit: float, dt: float, dt_critical: float,
+                 n_bonds: int = 0, burst_steps: int = 0):
         self.every = every
         self.speed_limit = speed_limit
         self.dt = dt
         self.dt_critical = dt_critical
+        self.n_bonds = n_bonds
+        self.burst_steps = burst_steps
+        self._history: collections.deque[tuple[int, float]] = collections.deque()
         self.failure: str | None = None
+
+    def _burst(self, eng: Engine, step: int) -> str | None:
+        if self.dt <= self.dt_critical or not self.n_bonds or not self.burst_steps:
+            return None
+        broken = eng.variable("broken")  # collective
+        self._history.append((step, broken))
+        # the baseline is the last sample at or before the window's start
+        while len(self._history) > 1 and self._history[1][0] <= step - self.burst_steps:
+            self._history.popleft()
+        rise = broken - self._history[0][1]
+        if rise > self.burst_fraction * self.n_bonds:
+            return (f"{100 * rise / self.n_bonds:.0f} % of the bonds broke in the last "
+                    f"{step - self._history[0][0]} steps with a time step above the critical one")
+        return None
 
     def on_step(self, eng: Engine, step: int) -> None:
         nlocal, _ = eng.nall()
@@ -256,10 +284,13 @@ class StabilityGuard:
 
             finite = eng.comm.allreduce(finite, op=mpi().LAND)
             vmax = eng.comm.allreduce(vmax, op=mpi().MAX)
+        burst = self._burst(eng, step)
         if not finite:
             self.failure = "non-finite positions or velocities"
         elif vmax > self.speed_limit or math.isnan(vmax):
             self.failure = f"a particle reached {vmax:.3g} m/s (limit {self.speed_limit:.3g} m/s)"
+        elif burst:
+            self.failure = burst
         if self.failure:
             self.failure = (
                 f"unstable at step {step}: {self.failure}; dt = {self.dt:.4g} s, critical step "

@@ -245,8 +245,10 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     comm = rt.comm()
     rank, size = comm.Get_rank(), comm.Get_size()
     t_setup = time.perf_counter() - t_start
-    # bpm break states (read at the break step) and AE windows need every step
-    per_step = plan.bond_law == "bpm_rotational" or plan.ae_enabled
+    # bpm break states (read at the break step) and AE windows need every step; above the
+    # critical step a blow-up takes a few steps, so the stability guard looks at every one
+    guard_every = 1 if plan.dt > plan.dt_critical else plan.record_every
+    per_step = plan.bond_law == "bpm_rotational" or plan.ae_enabled or guard_every == 1
     every = 1 if per_step else plan.record_every
     variables = {"brk_every": every}
     log = rd.log
@@ -262,9 +264,8 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     elif plan.ae_enabled:
         online = OnlineAE(specimen, scene.ae.lambda_analysis, scene.ae.cluster, plan.vp, plan.dt, directory=rd.ae)
     speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
-    # above the critical step a blow-up takes a few steps: look at every one of them
-    guard = StabilityGuard(1 if plan.dt > plan.dt_critical else plan.record_every, speed_limit, plan.dt,
-                           plan.dt_critical)
+    guard = StabilityGuard(guard_every, speed_limit, plan.dt, plan.dt_critical, n_bonds=len(specimen.bonds),
+                           burst_steps=plan.record_every * plan.smooth_records)
     stop = StopRule(plan)
     show = scene.output.progress if progress is None else progress
     bar = Progress(plan.record_every, plan.max_steps, enabled=show)

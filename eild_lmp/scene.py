@@ -251,7 +251,7 @@ class AEConfig(_Section):
         description="'record': keep the windowed strain energies near every break, so `eild-lmp ae` can "
         "redo the analysis with any lambda <= lambda_max (memory and disk grow with breaks x neighbours x "
         "window); 'online': detect the events during the run with lambda_analysis and cluster only "
-        "(bounded memory, for large specimens); 'auto': record up to 20000 bonds, online above",
+        "(bounded memory, for large specimens); 'auto': record up to 5000 bonds, online above",
     )
     lambda_max: Annotated[float, Field(gt=0, le=20)] = Field(
         5.0, description="largest lambda the analyzer may be asked for (window = lambda (R1+R2))"
@@ -366,6 +366,18 @@ def _resolve_paths(data: dict[str, Any], base: Path) -> None:
             sec[key] = str(p if p.is_absolute() else (base / p).resolve())
 
 
+def read_toml(path: Path, what: str) -> dict[str, Any]:
+    """A TOML file as a dictionary; a missing or malformed file is an :class:`InputError`."""
+    if not path.is_file():
+        raise InputError(f"{what} not found: {path}")
+    try:
+        return tomllib.loads(path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise InputError(f"not valid TOML: {err}", str(path)) from None
+    except UnicodeDecodeError as err:
+        raise InputError(f"not a text file: {err}", str(path)) from None
+
+
 def load_scene(path: str | Path) -> Scene:
     """Read and validate a scene file.
 
@@ -387,14 +399,7 @@ def load_scene(path: str | Path) -> Scene:
         out of range, or a referenced file does not exist.
     """
     path = Path(path)
-    if not path.is_file():
-        raise InputError(f"scene file not found: {path}")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except tomllib.TOMLDecodeError as err:
-        raise InputError(f"not valid TOML: {err}", str(path)) from None
-    except UnicodeDecodeError as err:
-        raise InputError(f"not a text file: {err}", str(path)) from None
+    data = read_toml(path, "scene file")
     _resolve_paths(data, path.parent.resolve())
     scene = _validate(data, str(path))
     _check_files_exist(scene, str(path))

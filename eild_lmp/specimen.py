@@ -174,8 +174,14 @@ def build_specimen(scene: Scene) -> Specimen:
         A packing or alpha file is inconsistent with the scene, or the packing
         cannot be generated.
     """
+    from threadpoolctl import threadpool_limits
+
     mat = scene.material
-    packing = _packing_for(scene)
+    # a BLAS thread pool sums in an order that depends on its size, and the packing's
+    # L-BFGS would then differ in the last bits between 1 and N ranks (measured: one bond
+    # of 166 182 on the paper beam): one thread makes the specimen the same everywhere
+    with threadpool_limits(limits=1):
+        packing = _packing_for(scene)
     source = str(scene.specimen.packing_file or "generated packing")
     shrink, overlap_info = _contact_shrink(packing, scene.specimen.max_overlap_fraction, source)
     if scene.solver.bond_law == "jcfpm":

@@ -24,14 +24,13 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from pathlib import Path
 from typing import Annotated, Any, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator
 
 from .errors import InputError, OutputExistsError
-from .scene import Scene, _format_errors, load_scene, scene_from_dict
+from .scene import Scene, _format_errors, load_scene, read_toml, scene_from_dict
 
 Shape = Union[float, str]
 
@@ -102,12 +101,7 @@ class Study:
 
     def __init__(self, path: str | Path, scale: float | None = None):
         path = Path(path)
-        if not path.is_file():
-            raise InputError(f"study file not found: {path}")
-        try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as err:
-            raise InputError(f"not valid TOML: {err}", str(path)) from None
+        data = read_toml(path, "study file")
         try:
             self.config = StudyConfig.model_validate(data)
         except ValidationError as err:

@@ -11,7 +11,7 @@ from eild_lmp.packing import (
     write_packing_file,
 )
 
-from .conftest import SHARED, requires_shared
+from .conftest import INPUTS, SHARED, requires_shared
 
 BOX = np.array([40e-3, 20e-3, 20e-3])
 RMIN, RMAX = 1.125e-3, 1.875e-3
@@ -84,3 +84,20 @@ def test_reads_the_shared_yade_packing_in_internal_axes():
     assert pk.n == 260
     # file x = height, y = length, z = depth -> internal (length, depth, height)
     assert pk.box == pytest.approx([59.724e-3, 9.965e-3, 19.717e-3], rel=1e-3)
+
+
+def test_specimen_does_not_depend_on_blas_threads():
+    """1 rank (a BLAS pool of all cores) and N ranks (one thread each) must build the same specimen:
+    on the medium beam a 2-thread pool moved spheres by 0.2 um before build_specimen pinned it."""
+    from threadpoolctl import threadpool_limits
+
+    from eild_lmp.scene import load_scene
+    from eild_lmp.specimen import build_specimen
+
+    scene = load_scene(INPUTS / "three_point_bending_medium.toml")
+    with threadpool_limits(limits=2):
+        a = build_specimen(scene)
+    with threadpool_limits(limits=1):
+        b = build_specimen(scene)
+    assert np.array_equal(a.packing.positions, b.packing.positions)
+    assert np.array_equal(a.bonds.id1, b.bonds.id1) and np.array_equal(a.bonds.alpha, b.bonds.alpha)

@@ -147,10 +147,7 @@ class OnlineAE:
 
     def on_states(self, eng: Engine, step: int, states: BondStates) -> None:
         bid, e = states.bond_id, states.energy
-        if eng.size > 1:
-            parts = eng.comm.allgather((bid, e))
-            bid = np.concatenate([p[0] for p in parts])
-            e = np.concatenate([p[1] for p in parts])
+        bid, e = eng.gather(bid.astype(np.int64), e.astype(np.float64))
         self.e_now[bid] = e
         self.e_last[bid] = e
         self.probed_steps += 1
