@@ -323,6 +323,20 @@ def resume_script(setup_text: str, plan: RunPlan) -> str:
     ) + run_part.replace("file ${outdir}/load.raw", "append ${outdir}/load.raw")
 
 
+TRAJ_COLUMNS = "id type radius x y z vx vy vz"
+
+
+def final_frame_command(path: str) -> str:
+    """The LAMMPS command appending the current state to the trajectory ``path``.
+
+    The periodic dump misses the end of the run (the peak and the rupture come
+    after its last multiple): the run ends with this frame. Undump ``traj``
+    first, so its buffered frames are on disk before this one.
+    """
+    return (f"write_dump all custom {path} {TRAJ_COLUMNS} "
+            "modify sort id format float %.10g append yes")
+
+
 def main_script(scene: Scene, plan: RunPlan) -> str:
     """The text of ``in.eild``."""
     if plan.bond_law == "jcfpm":
@@ -335,9 +349,17 @@ def main_script(scene: Scene, plan: RunPlan) -> str:
     if scene.output.dump_every:
         dump = (
             f"dump            traj all custom {scene.output.dump_every} ${{outdir}}/traj.lammpstrj "
-            "id type radius x y z vx vy vz\n"
+            f"{TRAJ_COLUMNS}\n"
             "dump_modify     traj sort id format float %.10g\n"
         )
+        final = (
+            "# the last state, unless the last step is a multiple of the dump interval\n"
+            "undump          traj\n"
+            f'if "$(step%{scene.output.dump_every}) != 0" then &\n'
+            f'  "{final_frame_command("${outdir}/traj.lammpstrj")}"\n'
+        )
+    else:
+        final = ""
     return f"""\
 # eild-lmp {__version__}: run the three-point bending test of scene '{scene.name}'.
 # From the run directory:  lmp -in deck/in.eild
@@ -355,7 +377,7 @@ run             {plan.max_steps} upto
 unfix           halt
 # {plan.post_steps} more steps so that acoustic-emission windows opened near the end close
 run             {plan.post_steps}
-"""
+{final}"""
 
 
 def write_deck(scene: Scene, specimen: Specimen, plan: RunPlan, directory: str | Path) -> DeckFiles:

@@ -18,7 +18,7 @@ import pandas as pd
 
 from . import __version__
 from . import lammps_runtime as rt
-from .deck import DeckFiles, write_deck
+from .deck import TRAJ_COLUMNS, DeckFiles, final_frame_command, write_deck
 from .engine import Engine
 from .errors import EildError, InputError, RunFailedError
 from .plan import RunPlan, make_plan
@@ -274,7 +274,7 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
         eng.restore(resume["states"])
     if scene.output.dump_every:
         eng.lmp.command(
-            f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj id type radius x y z vx vy vz"
+            f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj {TRAJ_COLUMNS}"
         )
         # %g keeps 6 digits: 50 nm on a 0.1 m beam, as large as the displacements before the peak
         eng.lmp.command("dump_modify traj sort id format float %.10g" + (" append yes" if resume else ""))
@@ -297,6 +297,13 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
             info = {"steps": eng.current_step(), "stopped_by": "failure"}
         except Exception:  # LAMMPS may be unusable after its error
             info = {"stopped_by": "failure"}
+    if scene.output.dump_every:
+        try:
+            eng.lmp.command("undump traj")
+            if eng.current_step() % scene.output.dump_every:
+                eng.lmp.command(final_frame_command(f"{rd.path}/traj.lammpstrj"))
+        except Exception:  # LAMMPS may be unusable after its error: keep the frames written
+            pass
     modes = classifier.gathered(eng) if classifier is not None else breaks.law_states()
     ae_nearby = recorder.gathered_nearby(eng) if recorder is not None else None
     ae_online = online.write(eng) if online is not None else None

@@ -276,7 +276,9 @@ class OutputConfig(_Section):
     """Optional outputs."""
 
     dump_every: NonNegativeInt = Field(
-        0, description="LAMMPS 'dump custom' interval for OVITO/MDAnalysis [steps]; 0 = off"
+        0,
+        description="LAMMPS 'dump custom' interval for OVITO/MDAnalysis/ParaView [steps], "
+        "plus a frame of the last step; 0 = off",
     )
     progress: bool = Field(True, description="show a progress bar")
 

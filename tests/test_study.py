@@ -119,6 +119,7 @@ def test_paraview_export_reads_back(quick_study):
         assert len(files) >= 2 and all((pv / f).is_file() for f in files)
     last = sorted(pv.glob("particles_*.vtu"))[-1]
     step = int(last.stem.split("_")[1])
+    assert step == r.summary["steps"]  # the run ends with a frame, whatever the dump interval
     m = meshio.read(last)
     assert len(m.points) == len(r.particles)
     assert set(m.point_data) >= {"radius", "displacement", "broken_bonds", "id"}
