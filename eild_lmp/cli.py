@@ -13,13 +13,19 @@ from . import __version__
 from .errors import EildError, InputError, RunFailedError
 
 
-def _analyze_after_run(run_dir) -> None:
-    """The scene's automatic AE analysis of a completed run (rank 0 only; no LAMMPS needed)."""
+def _finish_run(summary: dict, run_dir, last_line: str) -> None:
+    """On rank 0: the summary, the scene's automatic AE analysis (no LAMMPS needed), a last line."""
+    from . import lammps_runtime as rt
     from .ae.analysis import analyze_after_run
+    from .runner import format_summary
 
+    if rt.rank() != 0:
+        return
+    print(format_summary(summary))
     a = analyze_after_run(run_dir)
     if a is not None:
         _print_ae(a.results.summary)
+    print(f"  {last_line}")
 
 
 def _print_ae(s: dict) -> None:
@@ -33,29 +39,22 @@ def _print_ae(s: dict) -> None:
 
 
 def _cmd_run(args) -> int:
-    from . import lammps_runtime as rt
-    from .runner import format_summary, run_scene
+    from .runner import run_scene
     from .scene import load_scene
 
     scene = load_scene(args.scene)
     summary = run_scene(scene, args.out, force=args.force, progress=not args.no_progress,
                         checkpoint_every=args.checkpoint_every)
-    if rt.rank() == 0:
-        print(format_summary(summary))
-        _analyze_after_run(args.out)
-        print(f"  run directory {args.out}")
+    _finish_run(summary, args.out, f"run directory {args.out}")
     return 0
 
 
 def _cmd_resume(args) -> int:
-    from . import lammps_runtime as rt
-    from .runner import format_summary, resume_run
+    from .runner import resume_run
 
     summary = resume_run(args.run_dir, progress=not args.no_progress, checkpoint_every=args.checkpoint_every)
-    if rt.rank() == 0:
-        print(format_summary(summary))
-        _analyze_after_run(args.run_dir)
-        print(f"  resumed from step {summary.get('resumed_from_step')}; run directory {args.run_dir}")
+    _finish_run(summary, args.run_dir,
+                f"resumed from step {summary.get('resumed_from_step')}; run directory {args.run_dir}")
     return 0
 
 
