@@ -65,6 +65,24 @@ class Breaks:
         return len(self.bond_id)
 
 
+class AtomLookup:
+    """Positions of this rank's atoms (local and ghost) by tag, at the current step.
+
+    Sorting the tags is the expensive part: build one per step, not per break.
+    """
+
+    def __init__(self, eng: "Engine"):
+        tag, self.x = eng.tags_and_positions()
+        self.order = np.argsort(tag, kind="stable")
+        self.sorted_tags = tag[self.order]
+
+    def where(self, tags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Row in ``x`` of each tag, and whether this rank holds it."""
+        st = self.sorted_tags
+        p = np.clip(np.searchsorted(st, tags), 0, len(st) - 1)
+        return self.order[p], st[p] == tags
+
+
 @dataclass
 class BondStates:
     """Force state of probed bonds at one step (on this rank).
@@ -282,20 +300,11 @@ class Engine:
         return Breaks(step, uniq, rows_[:, 1:4], steps=steps)
 
     def _contact_points(self, t1, t2, fallback):
-        tag, x = self.tags_and_positions()
-        order = np.argsort(tag, kind="stable")
-        st = tag[order]
-
-        def find(t):
-            p = np.searchsorted(st, t)
-            p = np.clip(p, 0, len(st) - 1)
-            ok = st[p] == t
-            return order[p], ok
-
-        i1, ok1 = find(t1)
-        i2, ok2 = find(t2)
+        atoms = AtomLookup(self)
+        i1, ok1 = atoms.where(t1)
+        i2, ok2 = atoms.where(t2)
         r = self.specimen.packing.radii
-        x1, x2 = x[i1], x[i2]
+        x1, x2 = atoms.x[i1], atoms.x[i2]
         d = x2 - x1
         dist = np.linalg.norm(d, axis=1)
         r1, r2 = r[t1 - 1], r[t2 - 1]

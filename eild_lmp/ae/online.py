@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..engine import BondStates, Breaks, Engine
+from ..engine import AtomLookup, BondStates, Breaks, Engine
 from .events import EventDetector, View
 from .recorder import contact_points_now, displacement_margin
 
@@ -110,12 +110,14 @@ class OnlineAE:
         self.probed_steps = 0
         self.max_watched = 0
         self._watched = np.empty(0, np.int64)
+        self._reset_counts()
         self._dirty = False
 
     # ------------------------------------------------------------------ hooks
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
         margin = displacement_margin(eng, self.x0)
         self.margin_max = max(self.margin_max, margin)
+        atoms = AtomLookup(eng)
         for bond, p in zip(breaks.bond_id, breaks.contact_point):
             bond = int(bond)
             self.bstep[bond] = step
@@ -123,7 +125,7 @@ class OnlineAE:
             self.point[bond] = np.asarray(p, float)
             r = self.lam * self.radius_sum[bond]
             cand = np.asarray(self.tree.query_ball_point(p, r + margin), dtype=np.int64)
-            cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand)
+            cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, atoms)
             cand, cp = cand[ok], cp[ok]
             if eng.size > 1:
                 parts = eng.comm.allgather((cand, cp))
@@ -134,12 +136,35 @@ class OnlineAE:
             self.pending.append(bond)
         self._dirty = True
 
+    def _reset_counts(self) -> None:
+        # how many open events hold each bond in their neighbour list, kept up to date from
+        # what each event added since the last look: uniting every list again at each step
+        # with breaks cost 3 % of a paper-size run
+        self._count = np.zeros(len(self.radius_sum), np.int32)
+        self._counted: dict[int, list[np.ndarray]] = {}  # event number -> the members counted
+        self._n_counted: dict[int, int] = {}
+
+    def _update_counts(self) -> None:
+        open_now = {e.number: e for e in self.det.open_events}
+        for number in [k for k in self._counted if k not in open_now]:  # closed since the last look
+            for chunk in self._counted.pop(number):
+                self._count[chunk] -= 1
+            del self._n_counted[number]
+        for number, e in open_now.items():
+            done = self._n_counted.get(number, 0)
+            if len(e.nearby) > done:  # the list only grows, without repeats
+                new = np.asarray(e.nearby[done:], np.int64)
+                self._count[new] += 1
+                self._counted.setdefault(number, []).append(new)
+                self._n_counted[number] = len(e.nearby)
+
     def watch(self, eng: Engine, step: int) -> np.ndarray:
         if self._dirty:
-            parts = [e.nearby_array if e.nearby_array is not None and len(e.nearby_array) == len(e.nearby)
-                     else np.asarray(e.nearby, np.int64) for e in self.det.open_events]
-            parts += [self.cand[b][0] for b in self.pending]
-            w = np.unique(np.concatenate(parts)) if parts else np.empty(0, np.int64)
+            self._update_counts()
+            mask = self._count > 0
+            for b in self.pending:  # this step's breaks: their candidates, for the events they start or join
+                mask[self.cand[b][0]] = True
+            w = np.flatnonzero(mask)
             self._watched = w[self.bstep[w] > step]  # a broken bond is read from `frozen`
             self._dirty = False
             self.max_watched = max(self.max_watched, len(self._watched))
@@ -176,6 +201,7 @@ class OnlineAE:
         for k, v in state.items():
             setattr(self, k, v)
         self.view = _LiveView(self)
+        self._reset_counts()  # derived from the open events: rebuilt at the next look
         self._dirty = True
 
     # ------------------------------------------------------------------ output

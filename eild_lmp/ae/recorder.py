@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..engine import BondStates, Breaks, Engine
+from ..engine import AtomLookup, BondStates, Breaks, Engine
 
 
 def displacement_margin(eng: Engine, x0: np.ndarray) -> float:
@@ -46,8 +46,14 @@ def displacement_margin(eng: Engine, x0: np.ndarray) -> float:
     return 2.0 * d + 1e-9
 
 
-def contact_points_now(eng: Engine, id1: np.ndarray, id2: np.ndarray, radii: np.ndarray, cand: np.ndarray):
+def contact_points_now(eng: Engine, id1: np.ndarray, id2: np.ndarray, radii: np.ndarray, cand: np.ndarray,
+                       atoms: AtomLookup | None = None):
     """Current contact points of bonds ``cand`` whose two atoms this rank holds (local or ghost).
+
+    Parameters
+    ----------
+    atoms
+        This step's :class:`AtomLookup`, when several calls share a step.
 
     Returns
     -------
@@ -56,17 +62,10 @@ def contact_points_now(eng: Engine, id1: np.ndarray, id2: np.ndarray, radii: np.
     ok : ndarray of bool
         Both atoms present on this rank.
     """
-    tag, x = eng.tags_and_positions()
-    order = np.argsort(tag, kind="stable")
-    st = tag[order]
-
-    def where(t):
-        p = np.clip(np.searchsorted(st, t), 0, len(st) - 1)
-        return order[p], st[p] == t
-
-    i1, ok1 = where(id1[cand] + 1)
-    i2, ok2 = where(id2[cand] + 1)
-    x1, x2 = x[i1], x[i2]
+    atoms = atoms if atoms is not None else AtomLookup(eng)
+    i1, ok1 = atoms.where(id1[cand] + 1)
+    i2, ok2 = atoms.where(id2[cand] + 1)
+    x1, x2 = atoms.x[i1], atoms.x[i2]
     d = x2 - x1
     dist = np.linalg.norm(d, axis=1)
     r1, r2 = radii[id1[cand]], radii[id2[cand]]
@@ -127,10 +126,11 @@ class AERecorder:
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
         margin = self._margin(eng)
         self.margin_max = max(self.margin_max, margin)
+        atoms = AtomLookup(eng)
         for bond, p in zip(breaks.bond_id, breaks.contact_point):
             r = self.lam * self.radius_sum[bond]
             cand = np.asarray(self.tree.query_ball_point(p, r + margin), dtype=np.int64)
-            cp, ok = self._contact_points_now(eng, cand)
+            cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, atoms)
             cand, cp = cand[ok], cp[ok]
             self._near.append(np.column_stack([np.full(len(cand), bond), cand, cp]))
             joined = [g for g in self.groups if g.close >= step and any(np.linalg.norm(q - p) < 1.01 * r + 1e-9
@@ -142,9 +142,6 @@ class AERecorder:
                 self.groups.remove(g)
             self.groups.append(merged)
         self._update_watch(step)
-
-    def _contact_points_now(self, eng: Engine, cand: np.ndarray):
-        return contact_points_now(eng, self.id1, self.id2, self.radii, cand)
 
     def _update_watch(self, step: int) -> None:
         self.groups = [g for g in self.groups if g.close >= step]
