@@ -5,7 +5,8 @@ BIN = $(VENV)/bin
 
 .PHONY: setup demo test test-all clean
 
-$(BIN)/.installed: pyproject.toml
+# the jcfpm plugin is compiled at install: reinstall when its sources change
+$(BIN)/.installed: pyproject.toml setup.py $(wildcard eild_lmp/plugin/*.cpp eild_lmp/plugin/*.h)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e ".[test]"

@@ -17,6 +17,16 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 HERE = Path(__file__).resolve().parent
+
+
+def _fingerprint() -> str:
+    # eild_lmp/_plugin_sources.py uses the standard library only: load it without the package
+    spec = importlib.util.spec_from_file_location("_plugin_sources", HERE / "eild_lmp" / "_plugin_sources.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.fingerprint()
+
+
 SOURCES = sorted(str(p.relative_to(HERE)) for p in (HERE / "eild_lmp" / "plugin").glob("*.cpp"))
 STATUS = HERE / "eild_lmp" / "_jcfpm_build.json"
 
@@ -46,7 +56,7 @@ class OptionalBuild(build_ext):
                 ext.include_dirs += includes
                 ext.library_dirs += libdirs
             super().run()
-            STATUS.write_text(json.dumps({"built": True}))
+            STATUS.write_text(json.dumps({"built": True, "sources": _fingerprint()}))
         except Exception as err:  # no compiler, no headers: the package still works
             msg = f"{type(err).__name__}: {err}"
             self.warn(f"eild-lmp: the jcfpm LAMMPS plugin was not built ({msg}); bpm_rotational remains")

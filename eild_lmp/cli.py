@@ -291,6 +291,10 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--seed", type=int, default=0)
     w.set_defaults(func=_cmd_weibull)
 
+    pl = sub.add_parser("plugin", help="where the compiled jcfpm bond law is, whether it is current; --build rebuilds")
+    pl.add_argument("--build", action="store_true", help="compile it now (g++ or $CXX, against the lammps wheel)")
+    pl.set_defaults(func=_cmd_plugin)
+
     h = sub.add_parser("plot-heterogeneity",
                        help="figures 3 and 4 of the paper: alpha_w densities and bond tensile strengths")
     h.add_argument("--scene", default=None, help="scene whose specimen and material to use (default: the small scene)")
@@ -308,6 +312,21 @@ def _say_error(text: str) -> None:
     rank = next((os.environ[k] for k in ("PMI_RANK", "OMPI_COMM_WORLD_RANK", "PMIX_RANK") if k in os.environ), "0")
     if rank == "0":
         print(text, file=sys.stderr)
+
+
+def _cmd_plugin(args) -> int:
+    from . import jcfpm_plugin
+
+    if args.build:
+        path = jcfpm_plugin.build()
+        print(f"built {path}")
+        return 0
+    try:
+        print(f"jcfpm plugin: {jcfpm_plugin.plugin_path()} (current)")
+        return 0
+    except EildError as err:
+        print(f"jcfpm plugin unavailable: {err}")
+        return 1
 
 
 def main(argv=None) -> int:

@@ -208,12 +208,14 @@ class Engine:
         names = list(self.lmp.available_ids("group"))
         bit = 1 << names.index("eild_watch")
         # bpm/rotational: dx dy dz = x1 - x2, b5..b7 = bond force on atom 1 (normal + shear);
-        # jcfpm: engpot = strain energy, b1 = Fn (tension +), b2 = |Fs|, stored by the bond.
+        # jcfpm: engpot = strain energy, b1 = Fn (tension +), b2 = |Fs|, stored by the bond, and
+        # b10 = the bond type, i.e. which bond (bpm needs a second compute for it).
         # These computes run only when extracted, i.e. when a reporter asks.
-        values = "engpot b1 b2" if self.plan.bond_law == "jcfpm" else "dx dy dz b5 b6 b7"
+        values = "engpot b1 b2 b10" if self.plan.bond_law == "jcfpm" else "dx dy dz b5 b6 b7"
         for cid, group in (("eild_w", "eild_watch"), ("eild_a", "all")):
             self.lmp.command(f"compute {cid} {group} bond/local {values}")
-            self.lmp.command(f"compute {cid}t {group} property/local btype")
+            if self.plan.bond_law != "jcfpm":
+                self.lmp.command(f"compute {cid}t {group} property/local btype")
         self._probe = _Probe(group_bit=bit)
 
     # ------------------------------------------------------------------ queries
@@ -349,11 +351,13 @@ class Engine:
 
     def _states(self, cid: str, restrict: np.ndarray | None) -> BondStates:
         jcfpm = self.plan.bond_law == "jcfpm"
-        arr = self._local(cid.encode(), 3 if jcfpm else 6)
+        arr = self._local(cid.encode(), 4 if jcfpm else 6)
         rows = len(arr)
         if rows == 0:
             return BondStates.empty()
-        bid = self._local((cid + "t").encode(), 0)[:rows].astype(np.int64) - 1  # one type per bond
+        # one type per bond: type - 1 is the bond id
+        types = arr[:, 3] if jcfpm else self._local((cid + "t").encode(), 0)[:rows]
+        bid = types.astype(np.int64) - 1
         if restrict is not None:
             # the group also holds bonds between two watched atoms nobody asked for
             want = self._want

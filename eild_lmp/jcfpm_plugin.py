@@ -15,6 +15,7 @@ import subprocess
 import sysconfig
 from pathlib import Path
 
+from ._plugin_sources import fingerprint
 from .errors import PluginUnavailableError
 
 PACKAGE = Path(__file__).resolve().parent
@@ -34,15 +35,20 @@ def plugin_path() -> Path:
     PluginUnavailableError
         It was not built; the message says why and how to build it.
     """
+    status = PACKAGE / "_jcfpm_build.json"
+    info = json.loads(status.read_text()) if status.is_file() else {}
     for p in _candidates():
         if p.is_file():
+            if info.get("sources") != fingerprint():
+                raise PluginUnavailableError(
+                    f"the compiled jcfpm plugin {p.name} is older than its sources in {PACKAGE / 'plugin'} "
+                    "(edited or updated since it was built); rebuild it with `eild-lmp plugin --build` "
+                    "or reinstall the package"
+                )
             return p
     reason = "it was not built"
-    status = PACKAGE / "_jcfpm_build.json"
-    if status.is_file():
-        info = json.loads(status.read_text())
-        if not info.get("built") and info.get("reason"):
-            reason = info["reason"]
+    if not info.get("built") and info.get("reason"):
+        reason = info["reason"]
     raise PluginUnavailableError(
         f"bond_law = \"jcfpm\" needs the compiled LAMMPS plugin, which is missing ({reason}). "
         "Install a C++ compiler and run `eild-lmp plugin --build`, or use bond_law = \"bpm_rotational\"."
@@ -50,11 +56,8 @@ def plugin_path() -> Path:
 
 
 def available() -> bool:
-    try:
-        plugin_path()
-        return True
-    except PluginUnavailableError:
-        return False
+    """Whether a compiled plugin is installed (a stale one counts: using it raises, loudly)."""
+    return any(p.is_file() for p in _candidates())
 
 
 def build(compiler: str | None = None) -> Path:
@@ -76,7 +79,7 @@ def build(compiler: str | None = None) -> Path:
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
         raise PluginUnavailableError(f"compiling the plugin failed:\n{proc.stderr[-3000:]}")
-    (PACKAGE / "_jcfpm_build.json").write_text(json.dumps({"built": True}))
+    (PACKAGE / "_jcfpm_build.json").write_text(json.dumps({"built": True, "sources": fingerprint()}))
     return out
 
 

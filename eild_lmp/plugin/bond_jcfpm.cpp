@@ -26,8 +26,9 @@
        with torques (R_k - p/2) n x (-f), p = R1 + R2 - d.
    The strain energy 0.5 (Fn^2/kn + |Fs|^2/ks) of the step's forces is kept
    per bond and returned by single() (compute bond/local engpot), with the
-   extra values b1..b9 = Fn (tension +), |Fs|, status (1 cohesive, 2 broken),
-   kn, ks, Fn_max, Fs_max, tan_phi, d0. */
+   extra values b1..b10 = Fn (tension +), |Fs|, status (1 cohesive, 2 broken),
+   kn, ks, Fn_max, Fs_max, tan_phi, d0, bond type (with one type per bond:
+   the bond's id + 1, so one compute gives energies and whose they are). */
 
 #include "bond_jcfpm.h"
 
@@ -58,7 +59,7 @@ BondJCFpm::BondJCFpm(LAMMPS *lmp) :
     breaks(nullptr), id_breaks(nullptr), nreset(1)
 {
   writedata = 0;
-  single_extra = 9;
+  single_extra = 10;
   svector = new double[single_extra];
 }
 
@@ -342,6 +343,7 @@ double BondJCFpm::single(int type, double /*rsq*/, int i, int j, double &fforce)
   svector[6] = fsmax[type];
   svector[7] = tanphi[type];
   svector[8] = st[S::D0];
+  svector[9] = type;
   fforce = -st[S::FN];
   return st[S::ENERGY];
 }
