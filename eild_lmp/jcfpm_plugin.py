@@ -33,7 +33,8 @@ def plugin_path() -> Path:
     Raises
     ------
     PluginUnavailableError
-        It was not built; the message says why and how to build it.
+        It was not built, or was built from other sources than those beside it;
+        the message says why and how to build it.
     """
     status = PACKAGE / "_jcfpm_build.json"
     info = json.loads(status.read_text()) if status.is_file() else {}

@@ -128,9 +128,8 @@ class OnlineAE:
             cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, atoms)
             cand, cp = cand[ok], cp[ok]
             if eng.size > 1:
-                parts = eng.comm.allgather((cand, cp))
-                cand = np.concatenate([c for c, _ in parts])
-                cp = np.concatenate([q for _, q in parts]) if len(cand) else np.empty((0, 3))
+                cand, *xyz = eng.gather(cand, *(np.ascontiguousarray(cp[:, k]) for k in range(3)))
+                cp = np.column_stack(xyz)
             cand, first = np.unique(cand, return_index=True)  # ghost copies; a rank-count-free order
             self.cand[bond] = (cand, cp[first])
             self.pending.append(bond)
