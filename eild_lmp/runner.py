@@ -23,6 +23,7 @@ from .engine import Engine
 from .errors import EildError, InputError, RunFailedError
 from .plan import RunPlan, make_plan
 from .ae.online import OnlineAE
+from .ae.online_plugin import PluginOnlineAE
 from .ae.recorder import AERecorder
 from .reporters import BpmBreakState, BreakLog, Progress, StabilityGuard, StopRule
 from .rundir import (
@@ -262,7 +263,9 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     if plan.ae_enabled and plan.ae_mode == "record":
         recorder = AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, rd.ae)
     elif plan.ae_enabled:
-        online = OnlineAE(specimen, scene.ae.lambda_analysis, scene.ae.cluster, plan.vp, plan.dt, directory=rd.ae)
+        # with jcfpm the plugin sums the energies: Python works only at the steps with breaks
+        detector = PluginOnlineAE if plan.bond_law == "jcfpm" else OnlineAE
+        online = detector(specimen, scene.ae.lambda_analysis, scene.ae.cluster, plan.vp, plan.dt, directory=rd.ae)
     speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
     guard = StabilityGuard(guard_every, speed_limit, plan.dt, plan.dt_critical, n_bonds=len(specimen.bonds),
                            burst_steps=plan.record_every * plan.smooth_records)

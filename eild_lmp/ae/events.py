@@ -183,7 +183,7 @@ class EventDetector:
             elif kind == "evaluate":
                 _evaluate(view, obj, step, self.log_base, self.fudge)
             else:
-                self._break(view, step, obj)
+                self.apply_break(view, step, obj)
         still = []
         for e in self.open_events:
             if not e.closed:
@@ -192,7 +192,8 @@ class EventDetector:
                 e.nearby, e.nearby_set, e.nearby_array = [], set(), None
         self.open_events = still
 
-    def _break(self, view: View, step: int, b: int) -> None:
+    def apply_break(self, view: View, step: int, b: int) -> None:
+        """Start or join an event with the break of bond ``b`` (one ``("break", b)`` action)."""
         rsum = view.radius_sum(b)
         cand, broken = view.candidates(step, b, self.lam * rsum)
         joined: Event | None = None

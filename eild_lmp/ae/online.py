@@ -30,10 +30,55 @@ from .events import EventDetector, View
 from .recorder import contact_points_now, displacement_margin
 
 
+class BreakNeighbourhoods:
+    """The bonds near each break, with their contact points at the break step.
+
+    Candidates are found on the initial contact points with a KD-tree,
+    widened by :func:`~eild_lmp.ae.recorder.displacement_margin`, and their
+    current contact points computed where both atoms are (local or ghost);
+    under MPI every rank ends with the same sorted, duplicate-free set.
+
+    Parameters
+    ----------
+    specimen
+        The bonded specimen.
+    lam
+        Spatial window factor lambda: candidates within ``lam (R1 + R2)`` [-].
+    """
+
+    def __init__(self, specimen, lam: float):
+        b = specimen.bonds
+        self.lam = float(lam)
+        self.radius_sum = b.r1 + b.r2
+        self.radii = specimen.packing.radii
+        self.id1, self.id2 = b.id1, b.id2
+        self.x0 = specimen.packing.positions
+        self.tree = cKDTree(b.contact_points(self.x0))
+        self.margin_max = 0.0  # the largest widening used so far [m]
+
+    def at_breaks(self, eng: Engine, breaks: Breaks):
+        """``(bond, contact point, candidate bonds, their contact points)`` of each break (collective)."""
+        margin = displacement_margin(eng, self.x0)
+        self.margin_max = max(self.margin_max, margin)
+        atoms = AtomLookup(eng)
+        out = []
+        for bond, p in zip(breaks.bond_id, breaks.contact_point):
+            r = self.lam * self.radius_sum[bond]
+            cand = np.asarray(self.tree.query_ball_point(p, r + margin), dtype=np.int64)
+            cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, atoms)
+            cand, cp = cand[ok], cp[ok]
+            if eng.size > 1:
+                cand, *xyz = eng.gather(cand, *(np.ascontiguousarray(cp[:, k]) for k in range(3)))
+                cp = np.column_stack(xyz)
+            cand, first = np.unique(cand, return_index=True)  # ghost copies; a rank-count-free order
+            out.append((int(bond), np.asarray(p, float), cand, cp[first]))
+        return out
+
+
 class _LiveView(View):
     """What the detector sees at the current step of a running simulation."""
 
-    def __init__(self, owner: "OnlineAE"):
+    def __init__(self, owner):
         self.o = owner
 
     def schedule(self, step, breaks, open_events):
@@ -88,14 +133,10 @@ class OnlineAE:
 
     def __init__(self, specimen, lam: float, cluster: bool, vp: float, dt: float, log_base: str = "ln",
                  directory: Path | None = None):
-        b = specimen.bonds
-        n = len(b)
+        n = len(specimen.bonds)
         self.lam, self.cluster, self.vp, self.dt, self.log_base = float(lam), bool(cluster), float(vp), float(dt), log_base
-        self.radius_sum = b.r1 + b.r2
-        self.radii = specimen.packing.radii
-        self.id1, self.id2 = b.id1, b.id2
-        self.x0 = specimen.packing.positions
-        self.tree = cKDTree(b.contact_points(self.x0))
+        self.near = BreakNeighbourhoods(specimen, lam)
+        self.radius_sum = self.near.radius_sum
         self.directory = Path(directory) if directory is not None else None
         self.det = EventDetector(lam, vp, dt, cluster, log_base, forget_closed=True)
         self.view = _LiveView(self)
@@ -106,32 +147,23 @@ class OnlineAE:
         self.point: dict[int, np.ndarray] = {}
         self.cand: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self.pending: list[int] = []
-        self.margin_max = 0.0
         self.probed_steps = 0
         self.max_watched = 0
         self._watched = np.empty(0, np.int64)
         self._reset_counts()
         self._dirty = False
 
+    @property
+    def margin_max(self) -> float:
+        return self.near.margin_max
+
     # ------------------------------------------------------------------ hooks
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
-        margin = displacement_margin(eng, self.x0)
-        self.margin_max = max(self.margin_max, margin)
-        atoms = AtomLookup(eng)
-        for bond, p in zip(breaks.bond_id, breaks.contact_point):
-            bond = int(bond)
+        for bond, p, cand, cp in self.near.at_breaks(eng, breaks):
             self.bstep[bond] = step
             self.frozen[bond] = self.e_last[bond]
-            self.point[bond] = np.asarray(p, float)
-            r = self.lam * self.radius_sum[bond]
-            cand = np.asarray(self.tree.query_ball_point(p, r + margin), dtype=np.int64)
-            cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, atoms)
-            cand, cp = cand[ok], cp[ok]
-            if eng.size > 1:
-                cand, *xyz = eng.gather(cand, *(np.ascontiguousarray(cp[:, k]) for k in range(3)))
-                cp = np.column_stack(xyz)
-            cand, first = np.unique(cand, return_index=True)  # ghost copies; a rank-count-free order
-            self.cand[bond] = (cand, cp[first])
+            self.point[bond] = p
+            self.cand[bond] = (cand, cp)
             self.pending.append(bond)
         self._dirty = True
 
@@ -193,10 +225,12 @@ class OnlineAE:
         if eng.rank != 0:
             return None
         return {"det": self.det, "bstep": self.bstep, "e_now": self.e_now, "e_last": self.e_last,
-                "frozen": self.frozen, "point": self.point, "margin_max": self.margin_max,
+                "frozen": self.frozen, "point": self.point, "margin_max": self.near.margin_max,
                 "probed_steps": self.probed_steps, "max_watched": self.max_watched}
 
     def restore(self, eng: Engine, state) -> None:
+        state = dict(state)
+        self.near.margin_max = state.pop("margin_max")
         for k, v in state.items():
             setattr(self, k, v)
         self.view = _LiveView(self)

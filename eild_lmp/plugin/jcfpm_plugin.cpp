@@ -1,5 +1,6 @@
-/* eild-lmp: registers bond_style jcfpm and its two helper fixes with LAMMPS (plugin load). */
+/* eild-lmp: registers bond_style jcfpm, its helper fixes, the AE energy fix and the polygon wall with LAMMPS (plugin load). */
 #include "bond_jcfpm.h"
+#include "fix_jcfpm_ae.h"
 #include "fix_jcfpm_breaks.h"
 #include "fix_jcfpm_state.h"
 #include "fix_wall_polygon.h"
@@ -42,6 +43,10 @@ static Fix *breaks_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixJCFpmBreaks(lmp, argc, argv);
 }
+static Fix *ae_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixJCFpmAE(lmp, argc, argv);
+}
 static Fix *wall_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixWallPolygon(lmp, argc, argv);
@@ -70,6 +75,11 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "JCFPM/BREAKS";
   plugin.info = "eild-lmp: break log of bond_style jcfpm";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &breaks_creator;
+  (*reg)(&plugin, lmp);
+
+  plugin.name = "JCFPM/AE";
+  plugin.info = "eild-lmp: strain-energy sums of the in-run AE detector";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &ae_creator;
   (*reg)(&plugin, lmp);
 
   plugin.name = "eild/wall/polygon";

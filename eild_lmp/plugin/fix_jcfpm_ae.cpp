@@ -1,0 +1,383 @@
+/* eild-lmp: the energy side of the AE detector, evaluated in the run.
+
+     fix ID all JCFPM/AE
+
+   eild-lmp's in-run AE detector (eild_lmp/ae/online_plugin.py) decides in
+   Python, at the steps with breaks, which event a break starts or joins and
+   which bonds are its neighbours. Every step an event is open, its
+   neighbours' strain energies must be summed and compared with the reference:
+   this fix does that part, so Python is not needed at the other steps.
+
+   An event (a "slot") holds its neighbour bonds in the detector's list order.
+   At the end of each step (after the bond forces and the Python hook of the
+   step) the fix evaluates every open event as the Python detector does
+   (eild_lmp.ae.events._evaluate):
+
+     S = sum of the neighbours' energies, left to right;
+     members joined at this step add their energy to the reference first;
+     at the first evaluation the reference is S; dE = S - reference;
+     dE_max = max(dE_max, dE); elapsed += 1; closed when elapsed >= window.
+
+   The energy of an intact bond is the one bond_style jcfpm stored at this
+   step; a bond that broke keeps the energy it had at the step before its
+   break (Yade never updates a broken bond's strain energy). Each energy comes
+   from the one rank whose bond list holds the bond and is spread to all
+   ranks by a sum in which every other rank adds an exact zero, so every rank
+   sees the same bits and sums them in the same order: the results do not
+   depend on the number of ranks or on which rank holds which bond, and equal
+   the Python detector's to the last bit.
+
+   Bond ids: bond_style jcfpm decks give each bond its own type, type = id + 1. */
+
+#include "fix_jcfpm_ae.h"
+
+#include "atom.h"
+#include "error.h"
+#include "fix_jcfpm_state.h"
+#include "force.h"
+#include "lammps.h"
+#include "modify.h"
+#include "neighbor.h"
+#include "update.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
+
+FixJCFpmAE::FixJCFpmAE(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), dirty(false), map_calls(-1), state(nullptr), nbonds(0)
+{
+  if (narg != 3) error->all(FLERR, "Illegal fix JCFPM/AE command: expected fix ID group JCFPM/AE");
+  nevery = 1;
+  nbonds = atom->nbondtypes;
+  owned.assign(nbonds, -1);
+  last_e.assign(nbonds, NaN);
+  frozen.assign(nbonds, NaN);
+}
+
+int FixJCFpmAE::setmask()
+{
+  return END_OF_STEP;
+}
+
+void FixJCFpmAE::init()
+{
+  if (!force->bond || strcmp(force->bond_style, "jcfpm") != 0)
+    error->all(FLERR, "fix JCFPM/AE needs bond_style jcfpm");
+  state = dynamic_cast<FixJCFpmState *>(modify->get_fix_by_id("JCFPM_STATE"));
+  if (!state) error->all(FLERR, "fix JCFPM/AE: the state of bond_style jcfpm is missing");
+  if (atom->nbondtypes != nbonds) error->all(FLERR, "fix JCFPM/AE: the number of bond types changed");
+  map_calls = -1;    // a new run may have rebuilt the bond list
+}
+
+FixJCFpmAE::Slot *FixJCFpmAE::find(int number)
+{
+  for (auto &s : slots)
+    if (s.number == number && !s.closed) return &s;
+  return nullptr;
+}
+
+bool FixJCFpmAE::valid(const int *bonds, int n) const
+{
+  for (int k = 0; k < n; k++)
+    if (bonds[k] < 0 || bonds[k] >= nbonds) return false;
+  return true;
+}
+
+int FixJCFpmAE::open(int number, int window, const int *bonds, int n)
+{
+  if (n < 0 || !valid(bonds, n) || find(number)) return -2;
+  Slot s;
+  s.number = number;
+  s.window = window;
+  s.elapsed = 1;
+  s.first = true;
+  s.closed = false;
+  s.reference = 0.0;
+  s.de_max = 0.0;
+  s.end_step = -1;
+  s.members.assign(bonds, bonds + n);
+  s.fresh_from = s.members.size();
+  slots.push_back(std::move(s));
+  dirty = true;
+  return 0;
+}
+
+int FixJCFpmAE::join(int number, const int *bonds, int n)
+{
+  Slot *s = find(number);
+  if (!s || n < 0 || !valid(bonds, n)) return -2;
+  s->members.insert(s->members.end(), bonds, bonds + n);
+  s->elapsed = 1;
+  dirty = true;
+  return 0;
+}
+
+int FixJCFpmAE::restore(int number, int window, const int *bonds, int n, const double *values)
+{
+  int rc = open(number, window, bonds, n);
+  if (rc) return rc;
+  Slot &s = slots.back();
+  s.reference = values[REFERENCE];
+  s.first = values[FIRST] != 0.0;
+  s.elapsed = (int) values[ELAPSED];
+  s.de_max = values[DE_MAX];
+  return 0;
+}
+
+int FixJCFpmAE::take_closed(int *numbers, double *values, int cap)
+{
+  int k = 0;
+  std::vector<Slot> keep;
+  for (auto &s : slots) {
+    if (s.closed && k < cap) {
+      numbers[k] = s.number;
+      double *v = values + (size_t) k * NVAL;
+      v[REFERENCE] = s.reference;
+      v[FIRST] = s.first;
+      v[ELAPSED] = s.elapsed;
+      v[DE_MAX] = s.de_max;
+      v[END_STEP] = (double) s.end_step;
+      k++;
+    } else {
+      keep.push_back(std::move(s));
+    }
+  }
+  slots.swap(keep);
+  return k;
+}
+
+int FixJCFpmAE::open_state(int *numbers, double *values, int cap) const
+{
+  int k = 0;
+  for (const auto &s : slots) {
+    if (s.closed) continue;
+    if (k >= cap) return -3;
+    numbers[k] = s.number;
+    double *v = values + (size_t) k * NVAL;
+    v[REFERENCE] = s.reference;
+    v[FIRST] = s.first;
+    v[ELAPSED] = s.elapsed;
+    v[DE_MAX] = s.de_max;
+    v[END_STEP] = (double) s.end_step;
+    k++;
+  }
+  return k;
+}
+
+int FixJCFpmAE::n_open() const
+{
+  int k = 0;
+  for (const auto &s : slots) k += !s.closed;
+  return k;
+}
+
+int FixJCFpmAE::energies(const int *bonds, int n, double *last, double *frz) const
+{
+  if (!valid(bonds, n)) return -2;
+  for (int k = 0; k < n; k++) {
+    last[k] = last_e[bonds[k]];
+    frz[k] = frozen[bonds[k]];
+  }
+  return 0;
+}
+
+int FixJCFpmAE::set_energies(const int *bonds, int n, const double *last, const double *frz)
+{
+  if (!valid(bonds, n)) return -2;
+  for (int k = 0; k < n; k++) {
+    last_e[bonds[k]] = last[k];
+    frozen[bonds[k]] = frz[k];
+  }
+  return 0;
+}
+
+void FixJCFpmAE::rebuild_watched()
+{
+  watched.clear();
+  for (const auto &s : slots)
+    if (!s.closed) watched.insert(watched.end(), s.members.begin(), s.members.end());
+  std::sort(watched.begin(), watched.end());
+  watched.erase(std::unique(watched.begin(), watched.end()), watched.end());
+  for (auto &s : slots) {
+    if (s.closed) continue;
+    s.at.resize(s.members.size());
+    for (size_t k = 0; k < s.members.size(); k++)
+      s.at[k] = (int) (std::lower_bound(watched.begin(), watched.end(), s.members[k]) - watched.begin());
+  }
+  e_mine.assign(watched.size(), 0.0);
+  e_all.assign(watched.size(), 0.0);
+  dirty = false;
+}
+
+void FixJCFpmAE::map_bonds()
+{
+  std::fill(owned.begin(), owned.end(), -1);
+  int **bondlist = neighbor->bondlist;
+  for (int n = 0; n < neighbor->nbondlist; n++) {
+    const int id = bondlist[n][2] - 1;
+    if (id >= 0 && id < nbonds) owned[id] = n;
+  }
+  map_calls = neighbor->ncalls;
+}
+
+void FixJCFpmAE::end_of_step()
+{
+  bool any = false;
+  for (const auto &s : slots) any = any || !s.closed;
+  if (!any) return;    // nothing open: no work and no communication (the same on every rank)
+  if (dirty) rebuild_watched();
+  if (map_calls != neighbor->ncalls) map_bonds();
+
+  const size_t nw = watched.size();
+  nevaluated++;
+  max_watched = std::max(max_watched, (int) nw);
+  for (size_t k = 0; k < nw; k++) {
+    const int n = owned[watched[k]];
+    if (n < 0) {
+      e_mine[k] = 0.0;
+      continue;
+    }
+    const double *st = state->slot(n);
+    // a broken bond reports NaN: every rank then takes its frozen energy
+    e_mine[k] = st[FixJCFpmState::STATUS] == 2.0 ? NaN : st[FixJCFpmState::ENERGY];
+  }
+  MPI_Allreduce(e_mine.data(), e_all.data(), (int) nw, MPI_DOUBLE, MPI_SUM, world);
+  for (size_t k = 0; k < nw; k++) {
+    const int b = watched[k];
+    if (std::isnan(e_all[k])) {
+      if (std::isnan(frozen[b])) frozen[b] = last_e[b];    // the energy of the step before the break
+      e_all[k] = frozen[b];
+    } else {
+      last_e[b] = e_all[k];
+    }
+  }
+
+  const bigint step = update->ntimestep;
+  for (auto &s : slots) {
+    if (s.closed) continue;
+    for (size_t k = s.fresh_from; k < s.members.size(); k++) s.reference += e_all[s.at[k]];
+    s.fresh_from = s.members.size();
+    double sum = 0.0;
+    for (int k : s.at) sum += e_all[k];
+    if (s.first) {
+      s.reference = sum;
+      s.first = false;
+    }
+    const double de = sum - s.reference;
+    s.elapsed += 1;
+    if (de > s.de_max) s.de_max = de;
+    if (s.elapsed >= s.window) {
+      s.closed = true;
+      s.end_step = step;
+      dirty = true;
+    }
+  }
+}
+
+double FixJCFpmAE::memory_usage()
+{
+  double bytes = (double) (owned.size() * sizeof(int) + (last_e.size() + frozen.size()) * sizeof(double));
+  bytes += (double) (watched.size() * sizeof(int) + (e_mine.size() + e_all.size()) * sizeof(double));
+  for (const auto &s : slots) bytes += (double) (s.members.size() + s.at.size()) * sizeof(int);
+  return bytes;
+}
+
+/* ----------------------------------------------------------------------
+   The Python side's entry points. `handle` is the LAMMPS instance (the
+   lammps module's `lmp.lmp`), `id` the fix ID. Return values: >= 0 success
+   (a count where one is returned), -1 no JCFPM/AE fix of that ID, -2 a bond
+   id out of range or an unknown (or already open) event number, -3 the
+   output arrays are too small.
+------------------------------------------------------------------------- */
+
+static FixJCFpmAE *ae_fix(void *handle, const char *id)
+{
+  auto *lmp = static_cast<LAMMPS *>(handle);
+  if (!lmp || !id) return nullptr;
+  Fix *f = lmp->modify->get_fix_by_id(id);
+  if (!f || strcmp(f->style, "JCFPM/AE") != 0) return nullptr;
+  return static_cast<FixJCFpmAE *>(f);
+}
+
+extern "C" {
+
+int eild_ae_nval()
+{
+  return FixJCFpmAE::NVAL;
+}
+
+int eild_ae_counts(void *handle, const char *id, double *out)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  if (!f) return -1;
+  out[0] = (double) f->nevaluated;
+  out[1] = f->max_watched;
+  return 0;
+}
+
+int eild_ae_set_counts(void *handle, const char *id, const double *in)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  if (!f) return -1;
+  f->nevaluated = (bigint) in[0];
+  f->max_watched = (int) in[1];
+  return 0;
+}
+
+int eild_ae_open(void *handle, const char *id, int number, int window, const int *bonds, int n)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->open(number, window, bonds, n) : -1;
+}
+
+int eild_ae_join(void *handle, const char *id, int number, const int *bonds, int n)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->join(number, bonds, n) : -1;
+}
+
+int eild_ae_take_closed(void *handle, const char *id, int *numbers, double *values, int cap)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->take_closed(numbers, values, cap) : -1;
+}
+
+int eild_ae_n_open(void *handle, const char *id)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->n_open() : -1;
+}
+
+int eild_ae_open_state(void *handle, const char *id, int *numbers, double *values, int cap)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->open_state(numbers, values, cap) : -1;
+}
+
+int eild_ae_restore(void *handle, const char *id, int number, int window, const int *bonds, int n,
+                    const double *values)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->restore(number, window, bonds, n, values) : -1;
+}
+
+int eild_ae_energies(void *handle, const char *id, const int *bonds, int n, double *last, double *frozen)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->energies(bonds, n, last, frozen) : -1;
+}
+
+int eild_ae_set_energies(void *handle, const char *id, const int *bonds, int n, const double *last,
+                         const double *frozen)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->set_energies(bonds, n, last, frozen) : -1;
+}
+}

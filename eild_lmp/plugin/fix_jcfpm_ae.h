@@ -1,0 +1,65 @@
+/* eild-lmp: the energy side of the AE detector, in the run (see fix_jcfpm_ae.cpp). */
+#ifndef EILD_FIX_JCFPM_AE_H
+#define EILD_FIX_JCFPM_AE_H
+
+#include "fix.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FixJCFpmState;
+
+class FixJCFpmAE : public Fix {
+ public:
+  FixJCFpmAE(class LAMMPS *, int, char **);
+  int setmask() override;
+  void init() override;
+  void end_of_step() override;
+  double memory_usage() override;
+
+  // called from Python through the extern "C" functions of fix_jcfpm_ae.cpp; every rank
+  // makes the same calls with the same arguments, so the slots are the same everywhere
+  int open(int number, int window, const int *bonds, int n);
+  int join(int number, const int *bonds, int n);
+  int take_closed(int *numbers, double *values, int cap);
+  int open_state(int *numbers, double *values, int cap) const;
+  int restore(int number, int window, const int *bonds, int n, const double *values);
+  int energies(const int *bonds, int n, double *last, double *frozen) const;
+  int set_energies(const int *bonds, int n, const double *last, const double *frozen);
+  int n_open() const;
+  bigint nevaluated;    // steps at which events were evaluated
+  int max_watched;      // most bonds watched at one step
+
+  // the per-event numbers exchanged with Python (values[k * NVAL + ...])
+  enum { REFERENCE, FIRST, ELAPSED, DE_MAX, END_STEP, NVAL };
+
+ private:
+  struct Slot {
+    int number, window, elapsed;
+    bool first, closed;
+    double reference, de_max;
+    bigint end_step;
+    std::vector<int> members;    // bond ids, in the detector's list order
+    size_t fresh_from;           // members[fresh_from:] joined since the last evaluation
+    std::vector<int> at;         // index of each member in `watched`
+  };
+  std::vector<Slot> slots;       // creation order: open events, then closed ones not yet taken
+  std::vector<int> watched;      // sorted bond ids of the open events' members
+  bool dirty;
+  std::vector<int> owned;        // bond id -> this rank's bondlist entry, -1 if another rank computes it
+  bigint map_calls;              // neighbor->ncalls when `owned` was built
+  std::vector<double> last_e, frozen;    // by bond id, the same on every rank
+  std::vector<double> e_mine, e_all;
+  FixJCFpmState *state;
+  int nbonds;
+
+  Slot *find(int number);
+  void rebuild_watched();
+  void map_bonds();
+  bool valid(const int *bonds, int n) const;
+};
+
+}    // namespace LAMMPS_NS
+
+#endif

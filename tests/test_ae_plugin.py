@@ -1,0 +1,66 @@
+"""The plugin's AE energy sums (fix JCFPM/AE) against the Python detector, on one small run."""
+
+import pandas as pd
+import pytest
+
+from eild_lmp import jcfpm_plugin
+from eild_lmp.errors import RunFailedError
+
+from .conftest import SMALL_SCENE
+
+pytestmark = pytest.mark.skipif(not jcfpm_plugin.available(), reason="jcfpm plugin not built")
+
+
+@pytest.fixture(scope="module")
+def both(tmp_path_factory):
+    """One run with the Python detector and the plugin-backed one attached side by side."""
+    from eild_lmp.ae.online import OnlineAE
+    from eild_lmp.ae.online_plugin import PluginOnlineAE
+    from eild_lmp.engine import Engine
+    from eild_lmp.plan import make_plan
+    from eild_lmp.reporters import StopRule
+    from eild_lmp.runner import write_deck_dir
+    from eild_lmp.scene import load_scene
+    from eild_lmp.specimen import build_specimen
+
+    d = tmp_path_factory.mktemp("aeplugin")
+    scene = load_scene(SMALL_SCENE)
+    rd = write_deck_dir(scene, d / "run")
+    specimen = build_specimen(scene)
+    plan = make_plan(scene, specimen)
+    assert plan.bond_law == "jcfpm"
+    eng = Engine(specimen, plan, rd.deck / "setup.lmp", rd.path, variables={"brk_every": 1})
+    args = (specimen, scene.ae.lambda_analysis, scene.ae.cluster, plan.vp, plan.dt)
+    python, plugin = OnlineAE(*args), PluginOnlineAE(*args)
+    eng.attach(python, plugin, StopRule(plan))
+    eng.run()
+    yield eng, python, plugin
+    eng.close()
+
+
+def test_plugin_sums_give_the_python_detectors_events_bit_for_bit(both):
+    from eild_lmp.ae.replay import events_frame
+
+    eng, python, plugin = both
+    a = events_frame(python.det.catalogue(), python.dt)
+    b = events_frame(plugin.det.catalogue(), plugin.dt)
+    assert len(a) > 5 and (a["n_breaks"] > 1).any()  # clustered events, joins included
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+    assert plugin.det.n_started == python.det.n_started
+    # the fix evaluated exactly the steps at which the Python detector probed (its watch list
+    # differs: it holds a break's nearest candidates too, the fix the broken neighbours)
+    evaluated, watched = plugin.fix.counts()
+    assert evaluated == python.probed_steps and watched > 0
+
+
+def test_the_fix_refuses_unknown_events_and_bonds(both):
+    eng, _, plugin = both
+    n_bonds = len(eng.specimen.bonds)
+    with pytest.raises(RunFailedError, match="unknown event number"):
+        plugin.fix.join(10**6, [0])
+    with pytest.raises(RunFailedError, match="bond id out of range"):
+        plugin.fix.open(10**6, 5, [n_bonds])
+    with pytest.raises(RunFailedError, match="no fix JCFPM/AE 'nope'"):
+        from eild_lmp.ae.online_plugin import AEFix
+
+        AEFix(eng, "nope").join(1, [0])
