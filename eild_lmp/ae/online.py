@@ -13,6 +13,11 @@ so it writes the same events the analyzer would find in a recording of the
 same run. It asks the engine, at each step, only for the energies of the bonds
 in open events' neighbour lists and of the new breaks' candidates.
 
+With bond_style jcfpm the runner uses
+:class:`~eild_lmp.ae.online_plugin.PluginOnlineAE` instead, which takes the
+same decisions with :class:`BreakNeighbourhoods` but leaves the per-step
+energy sums to the plugin; this all-Python reporter serves bpm/rotational.
+
 Files written into ``RUN_DIR/ae/``: ``online_events.csv`` (the events, as
 :func:`~eild_lmp.ae.replay.events_frame`) and ``recording.json`` (``mode =
 "online"``, lambda, clustering, counts).

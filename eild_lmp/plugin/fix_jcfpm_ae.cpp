@@ -51,12 +51,14 @@ using namespace FixConst;
 static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
 
 FixJCFpmAE::FixJCFpmAE(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), dirty(false), map_calls(-1), state(nullptr), nbonds(0)
+    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), map_calls(-1), state(nullptr), nbonds(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix JCFPM/AE command: expected fix ID group JCFPM/AE");
   nevery = 1;
   nbonds = atom->nbondtypes;
   owned.assign(nbonds, -1);
+  count.assign(nbonds, 0);
+  pos.assign(nbonds, -1);
   last_e.assign(nbonds, NaN);
   frozen.assign(nbonds, NaN);
 }
@@ -105,7 +107,7 @@ int FixJCFpmAE::open(int number, int window, const int *bonds, int n)
   s.members.assign(bonds, bonds + n);
   s.fresh_from = s.members.size();
   slots.push_back(std::move(s));
-  dirty = true;
+  for (int k = 0; k < n; k++) watch(bonds[k]);
   return 0;
 }
 
@@ -115,7 +117,7 @@ int FixJCFpmAE::join(int number, const int *bonds, int n)
   if (!s || n < 0 || !valid(bonds, n)) return -2;
   s->members.insert(s->members.end(), bonds, bonds + n);
   s->elapsed = 1;
-  dirty = true;
+  for (int k = 0; k < n; k++) watch(bonds[k]);
   return 0;
 }
 
@@ -198,22 +200,23 @@ int FixJCFpmAE::set_energies(const int *bonds, int n, const double *last, const 
   return 0;
 }
 
-void FixJCFpmAE::rebuild_watched()
+void FixJCFpmAE::watch(int bond)
 {
-  watched.clear();
-  for (const auto &s : slots)
-    if (!s.closed) watched.insert(watched.end(), s.members.begin(), s.members.end());
-  std::sort(watched.begin(), watched.end());
-  watched.erase(std::unique(watched.begin(), watched.end()), watched.end());
-  for (auto &s : slots) {
-    if (s.closed) continue;
-    s.at.resize(s.members.size());
-    for (size_t k = 0; k < s.members.size(); k++)
-      s.at[k] = (int) (std::lower_bound(watched.begin(), watched.end(), s.members[k]) - watched.begin());
+  if (count[bond]++ == 0) {
+    pos[bond] = (int) watched.size();
+    watched.push_back(bond);
   }
-  e_mine.assign(watched.size(), 0.0);
-  e_all.assign(watched.size(), 0.0);
-  dirty = false;
+}
+
+void FixJCFpmAE::unwatch(int bond)
+{
+  if (--count[bond] == 0) {
+    const int k = pos[bond], last = watched.back();
+    watched[k] = last;
+    pos[last] = k;
+    watched.pop_back();
+    pos[bond] = -1;
+  }
 }
 
 void FixJCFpmAE::map_bonds()
@@ -232,10 +235,11 @@ void FixJCFpmAE::end_of_step()
   bool any = false;
   for (const auto &s : slots) any = any || !s.closed;
   if (!any) return;    // nothing open: no work and no communication (the same on every rank)
-  if (dirty) rebuild_watched();
   if (map_calls != neighbor->ncalls) map_bonds();
 
   const size_t nw = watched.size();
+  e_mine.resize(nw);
+  e_all.resize(nw);
   nevaluated++;
   max_watched = std::max(max_watched, (int) nw);
   for (size_t k = 0; k < nw; k++) {
@@ -260,12 +264,13 @@ void FixJCFpmAE::end_of_step()
   }
 
   const bigint step = update->ntimestep;
+  bool closing = false;
   for (auto &s : slots) {
     if (s.closed) continue;
-    for (size_t k = s.fresh_from; k < s.members.size(); k++) s.reference += e_all[s.at[k]];
+    for (size_t k = s.fresh_from; k < s.members.size(); k++) s.reference += e_all[pos[s.members[k]]];
     s.fresh_from = s.members.size();
     double sum = 0.0;
-    for (int k : s.at) sum += e_all[k];
+    for (int b : s.members) sum += e_all[pos[b]];
     if (s.first) {
       s.reference = sum;
       s.first = false;
@@ -276,16 +281,22 @@ void FixJCFpmAE::end_of_step()
     if (s.elapsed >= s.window) {
       s.closed = true;
       s.end_step = step;
-      dirty = true;
+      closing = true;
     }
   }
+  // after the loop: unwatching reorders `watched`, which the sums above index
+  if (closing)
+    for (auto &s : slots)
+      if (s.closed && s.end_step == step)
+        for (int b : s.members) unwatch(b);
 }
 
 double FixJCFpmAE::memory_usage()
 {
   double bytes = (double) (owned.size() * sizeof(int) + (last_e.size() + frozen.size()) * sizeof(double));
-  bytes += (double) (watched.size() * sizeof(int) + (e_mine.size() + e_all.size()) * sizeof(double));
-  for (const auto &s : slots) bytes += (double) (s.members.size() + s.at.size()) * sizeof(int);
+  bytes += (double) ((watched.size() + count.size() + pos.size()) * sizeof(int) +
+                     (e_mine.size() + e_all.size()) * sizeof(double));
+  for (const auto &s : slots) bytes += (double) s.members.size() * sizeof(int);
   return bytes;
 }
 

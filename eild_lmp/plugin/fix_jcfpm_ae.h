@@ -42,11 +42,13 @@ class FixJCFpmAE : public Fix {
     bigint end_step;
     std::vector<int> members;    // bond ids, in the detector's list order
     size_t fresh_from;           // members[fresh_from:] joined since the last evaluation
-    std::vector<int> at;         // index of each member in `watched`
   };
   std::vector<Slot> slots;       // creation order: open events, then closed ones not yet taken
-  std::vector<int> watched;      // sorted bond ids of the open events' members
-  bool dirty;
+  // the open events' members, kept up to date member by member: rebuilding the set at every
+  // break or close (sort, search) cost more than the whole bond law on a paper-size beam
+  std::vector<int> watched;      // bond ids, in no particular order
+  std::vector<int> count;        // bond id -> open events holding it
+  std::vector<int> pos;          // bond id -> index in `watched`, -1 if not watched
   std::vector<int> owned;        // bond id -> this rank's bondlist entry, -1 if another rank computes it
   bigint map_calls;              // neighbor->ncalls when `owned` was built
   std::vector<double> last_e, frozen;    // by bond id, the same on every rank
@@ -55,7 +57,8 @@ class FixJCFpmAE : public Fix {
   int nbonds;
 
   Slot *find(int number);
-  void rebuild_watched();
+  void watch(int bond);
+  void unwatch(int bond);
   void map_bonds();
   bool valid(const int *bonds, int n) const;
 };
