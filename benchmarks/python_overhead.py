@@ -84,6 +84,15 @@ def main() -> None:
     print(f"  of which deck generation:     {s['wall_setup_s']:8.1f} s (eild-lmp deck alone: {t_deck:.1f} s)")
     print(f"  loop with reporters vs bare:  {s['wall_run_s']:8.1f} s vs {bare_loop:.1f} s "
           f"({100 * (s['wall_run_s'] / bare_loop - 1):+.1f} %)")
+    # the same split inside one run, so the machine's drift between runs cancels: the hook's
+    # time (rank 0, collectives' waits included) and the plugin's AE energy sums
+    hooks = s.get("wall_reporters_s")
+    sums = (s.get("ae_recording") or {}).get("wall_energy_sums_s", 0.0)
+    if hooks is not None:
+        extra = hooks + sums
+        print(f"  inside that loop: reporters {hooks:.1f} s + AE energy sums in the plugin {sums:.1f} s "
+              f"= {100 * extra / s['wall_run_s']:.1f} % of it, {100 * extra / (s['wall_run_s'] - extra):+.1f} % "
+              "over the same loop without them")
     print(f"eild-lmp run, AE off:           {t_noae:8.1f} s  -> Python layer adds {100 * (t_noae / t_lmp - 1):+.1f} %")
     print(f"  loop with reporters vs bare:  {s0['wall_run_s']:8.1f} s vs {bare_loop:.1f} s "
           f"({100 * (s0['wall_run_s'] / bare_loop - 1):+.1f} %)")

@@ -176,7 +176,10 @@ class Engine:
         self.brk_every = int(self.lmp.extract_variable("brk_every"))
         self._probe: _Probe | None = None
         self._want = np.zeros(len(b), bool)
+        self._count_mine = np.zeros(1, np.int64)
+        self._count_all = np.zeros(1, np.int64)
         self.wall_start = time.perf_counter()
+        self.wall_hooks = 0.0  # time spent in the reporters' hook (this rank) [s]
 
     # ------------------------------------------------------------------ set-up
     def attach(self, *reporters) -> None:
@@ -196,6 +199,8 @@ class Engine:
             )
         if any(hasattr(r, "watch") for r in self.reporters):
             self._make_probe()
+        # who takes which hook, looked up once rather than at every step
+        self._takes_breaks = [r for r in self.reporters if hasattr(r, "on_breaks")]
         self.lmp.command(f"fix eild_hook all external pf/callback {every} 1")
         # a bare ctypes callback: the lammps module's own wrapper would build
         # numpy views of tag/x/f at every call, which we do not use
@@ -285,8 +290,8 @@ class Engine:
                 local = np.column_stack([bid, self._contact_points(t1, t2, arr[:, 3:6]), arr[:, 0]])
         if self.size > 1:
             # most steps break nothing: a buffer reduction is ten times cheaper than a pickled gather
-            mine = np.array([len(local)], np.int64)
-            total = np.zeros(1, np.int64)
+            mine, total = self._count_mine, self._count_all
+            mine[0] = len(local)
             self.comm.Allreduce(mine, total)
             if total[0]:
                 parts = self.comm.allgather(local)
@@ -393,6 +398,7 @@ class Engine:
         if step == self._last_step or self._error is not None:
             return  # fix setup() calls post_force again at the start of each run command
         self._last_step = step
+        t0 = time.perf_counter()
         try:
             self._dispatch(int(step))
         except BaseException as err:  # a ctypes callback cannot raise: stop the run instead
@@ -401,14 +407,14 @@ class Engine:
             self._error = err
             self.error_traceback = traceback.format_exc()
             self.request_abort(f"{type(err).__name__} in a reporter at step {step}: {err}")
+        self.wall_hooks += time.perf_counter() - t0
 
     def _dispatch(self, step: int) -> None:
         # the callback interval equals the breakage-buffer interval, so no break is missed
         breaks = self._read_breaks(step)
         if len(breaks):
-            for r in self.reporters:
-                if hasattr(r, "on_breaks"):
-                    r.on_breaks(self, step, breaks)
+            for r in self._takes_breaks:
+                r.on_breaks(self, step, breaks)
         due = [r for r in self.reporters if not getattr(r, "every", None) or step % r.every == 0]
         if self._probe is not None:
             asks = [a for a in (r.watch(self, step) for r in due if hasattr(r, "watch")) if len(a)]
@@ -516,7 +522,8 @@ class Engine:
         Returns
         -------
         dict
-            ``stopped_by`` ('stop_rule', 'max_deflection', 'abort'), step counts, wall times.
+            ``stopped_by`` ('stop_rule', 'max_deflection', 'abort'), step counts, wall times
+            (``wall_reporters_s``: the part spent in the reporters' hook on this rank).
         """
         import gc
 
@@ -571,6 +578,7 @@ class Engine:
             "post_steps": post,
             "wall_loading_s": t_load,
             "wall_run_s": wall,
+            "wall_reporters_s": self.wall_hooks,
         }
 
     def close(self) -> None:

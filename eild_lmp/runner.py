@@ -252,6 +252,12 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     per_step = plan.bond_law == "bpm_rotational" or plan.ae_enabled or guard_every == 1
     every = 1 if per_step else plan.record_every
     variables = {"brk_every": every}
+    if plan.bond_law == "jcfpm":
+        from .jcfpm_plugin import plugin_path
+
+        # the installed library, whatever the deck recorded: the AE detector calls into the
+        # same file, and a resumed run uses the current bond law as it uses the current Python
+        variables["plugin"] = plugin_path()
     log = rd.log
     if resume:
         variables["restart"] = resume["restart"]
@@ -372,6 +378,7 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
         "stopped_by": info.get("stopped_by"),
         "wall_loading_s": info.get("wall_loading_s"),
         "wall_run_s": info.get("wall_run_s"),
+        "wall_reporters_s": info.get("wall_reporters_s"),
         "us_per_particle_step": (
             1e6 * info["wall_run_s"] / (specimen.n_particles * max(info["steps"], 1))
             if info.get("wall_run_s") else None

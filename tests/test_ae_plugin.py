@@ -49,8 +49,8 @@ def test_plugin_sums_give_the_python_detectors_events_bit_for_bit(both):
     assert plugin.det.n_started == python.det.n_started
     # the fix evaluated exactly the steps at which the Python detector probed (its watch list
     # differs: it holds a break's nearest candidates too, the fix the broken neighbours)
-    evaluated, watched = plugin.fix.counts()
-    assert evaluated == python.probed_steps and watched > 0
+    evaluated, watched, seconds = plugin.fix.counts()
+    assert evaluated == python.probed_steps and watched > 0 and seconds > 0
 
 
 def test_the_fix_refuses_unknown_events_and_bonds(both):

@@ -147,11 +147,12 @@ class AEFix:
                                                   last.ctypes.data_as(_DBL_P), frozen.ctypes.data_as(_DBL_P)),
                     "restoring energies")
 
-    def counts(self) -> tuple[int, int]:
-        """Steps at which events were evaluated, and the most bonds watched at one step."""
-        out = np.zeros(2)
+    def counts(self) -> tuple[int, int, float]:
+        """Steps at which events were evaluated, the most bonds watched at one step, and the
+        wall time the fix has spent on this rank since it was created [s]."""
+        out = np.zeros(3)
         self._check(self.lib.eild_ae_counts(self.handle, self.id, out.ctypes.data_as(_DBL_P)), "the counts")
-        return int(out[0]), int(out[1])
+        return int(out[0]), int(out[1]), float(out[2])
 
     def set_counts(self, evaluated: int, max_watched: int) -> None:
         v = np.array([evaluated, max_watched], np.float64)
@@ -248,7 +249,7 @@ class PluginOnlineAE:
         members = np.unique(np.concatenate([np.asarray(e.nearby, np.int64) for e in opened])) if opened else \
             np.empty(0, np.int64)
         last, frozen = self.fix.energies(members)
-        counts = self.fix.counts()
+        counts = self.fix.counts()[:2]
         if eng.rank != 0:
             return None
         return {"det": self.det, "bstep": self.bstep, "point": self.point, "margin_max": self.near.margin_max,
@@ -275,7 +276,7 @@ class PluginOnlineAE:
         from .replay import events_frame
 
         cat = self.det.catalogue()
-        evaluated, max_watched = self.fix.counts() if self.fix is not None else (0, 0)
+        evaluated, max_watched, seconds = self.fix.counts() if self.fix is not None else (0, 0, 0.0)
         info = {
             "mode": "online",
             "energy_sums": "plugin",
@@ -290,6 +291,7 @@ class PluginOnlineAE:
             "candidate_margin_max_m": self.near.margin_max,
             "probed_steps": evaluated,
             "max_watched_bonds": max_watched,
+            "wall_energy_sums_s": seconds,  # rank 0's time in the fix (since the start or the resume)
         }
         if eng.rank == 0 and self.directory is not None:
             self.directory.mkdir(parents=True, exist_ok=True)

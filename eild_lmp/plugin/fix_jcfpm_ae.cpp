@@ -51,7 +51,7 @@ using namespace FixConst;
 static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
 
 FixJCFpmAE::FixJCFpmAE(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), map_calls(-1), state(nullptr), nbonds(0)
+    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), seconds(0.0), map_calls(-1), state(nullptr), nbonds(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix JCFPM/AE command: expected fix ID group JCFPM/AE");
   nevery = 1;
@@ -235,6 +235,7 @@ void FixJCFpmAE::end_of_step()
   bool any = false;
   for (const auto &s : slots) any = any || !s.closed;
   if (!any) return;    // nothing open: no work and no communication (the same on every rank)
+  const double t0 = MPI_Wtime();
   if (map_calls != neighbor->ncalls) map_bonds();
 
   const size_t nw = watched.size();
@@ -289,6 +290,7 @@ void FixJCFpmAE::end_of_step()
     for (auto &s : slots)
       if (s.closed && s.end_step == step)
         for (int b : s.members) unwatch(b);
+  seconds += MPI_Wtime() - t0;
 }
 
 double FixJCFpmAE::memory_usage()
@@ -330,6 +332,7 @@ int eild_ae_counts(void *handle, const char *id, double *out)
   if (!f) return -1;
   out[0] = (double) f->nevaluated;
   out[1] = f->max_watched;
+  out[2] = f->seconds;
   return 0;
 }
 

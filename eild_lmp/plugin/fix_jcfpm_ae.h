@@ -30,6 +30,7 @@ class FixJCFpmAE : public Fix {
   int n_open() const;
   bigint nevaluated;    // steps at which events were evaluated
   int max_watched;      // most bonds watched at one step
+  double seconds;       // wall time spent in end_of_step on this rank
 
   // the per-event numbers exchanged with Python (values[k * NVAL + ...])
   enum { REFERENCE, FIRST, ELAPSED, DE_MAX, END_STEP, NVAL };
