@@ -176,6 +176,12 @@ class Engine:
         self.brk_every = int(self.lmp.extract_variable("brk_every"))
         self._probe: _Probe | None = None
         self._want = np.zeros(len(b), bool)
+        # a private prototype of lammps_extract_fix with its own restype: the lammps module
+        # reassigns the shared one's before each of its calls, we would have to at every step
+        proto = ctypes.CFUNCTYPE(ctypes.c_void_p, ctypes.c_void_p, ctypes.c_char_p,
+                                 ctypes.c_int, ctypes.c_int, ctypes.c_int, ctypes.c_int)
+        self._extract_fix = proto(("lammps_extract_fix", self.lmp.lib))
+        self._no_breaks = Breaks(-1, np.empty(0, np.int64), np.empty((0, 3)))  # shared: never filled
         self._count_mine = np.zeros(1, np.int64)
         self._count_all = np.zeros(1, np.int64)
         self.wall_start = time.perf_counter()
@@ -268,9 +274,7 @@ class Engine:
 
     # ------------------------------------------------------------------ breaks
     def _read_breaks(self, step: int) -> Breaks:
-        lib = self.lmp.lib
-        lib.lammps_extract_fix.restype = ctypes.c_void_p
-        p = lib.lammps_extract_fix(self.lmp.lmp, b"brk", self._LOCAL, self._ROWS, 0, 0)
+        p = self._extract_fix(self.lmp.lmp, b"brk", self._LOCAL, self._ROWS, 0, 0)
         rows = ctypes.cast(p, ctypes.POINTER(ctypes.c_int))[0] if p else 0
         jcfpm = self.plan.bond_law == "jcfpm"
         local = np.empty((0, 8 if jcfpm else 5))
@@ -297,7 +301,7 @@ class Engine:
                 parts = self.comm.allgather(local)
                 local = np.vstack([p for p in parts if len(p)])
         if len(local) == 0:
-            return Breaks(step, np.empty(0, np.int64), np.empty((0, 3)))
+            return self._no_breaks  # most steps: reporters are not called with it
         bid = local[:, 0].astype(np.int64)
         uniq, first = np.unique(bid, return_index=True)
         rows_ = local[first]

@@ -62,22 +62,29 @@ class BreakNeighbourhoods:
         self.margin_max = 0.0  # the largest widening used so far [m]
 
     def at_breaks(self, eng: Engine, breaks: Breaks):
-        """``(bond, contact point, candidate bonds, their contact points)`` of each break (collective)."""
+        """``(bond, contact point, candidate bonds, their contact points)`` of each break (collective).
+
+        All the step's breaks at once: one tree query, one contact-point pass and,
+        under MPI, one gather, whatever the number of breaks.
+        """
         margin = displacement_margin(eng, self.x0)
         self.margin_max = max(self.margin_max, margin)
-        atoms = AtomLookup(eng)
-        out = []
-        for bond, p in zip(breaks.bond_id, breaks.contact_point):
-            r = self.lam * self.radius_sum[bond]
-            cand = np.asarray(self.tree.query_ball_point(p, r + margin), dtype=np.int64)
-            cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, atoms)
-            cand, cp = cand[ok], cp[ok]
-            if eng.size > 1:
-                cand, *xyz = eng.gather(cand, *(np.ascontiguousarray(cp[:, k]) for k in range(3)))
-                cp = np.column_stack(xyz)
-            cand, first = np.unique(cand, return_index=True)  # ghost copies; a rank-count-free order
-            out.append((int(bond), np.asarray(p, float), cand, cp[first]))
-        return out
+        bonds, points = breaks.bond_id, np.asarray(breaks.contact_point, float)
+        lists = self.tree.query_ball_point(points, self.lam * self.radius_sum[bonds] + margin)
+        sizes = np.fromiter((len(c) for c in lists), np.int64, len(bonds))
+        cand = np.concatenate([np.asarray(c, np.int64) for c in lists]) if sizes.sum() else np.empty(0, np.int64)
+        which = np.repeat(np.arange(len(bonds), dtype=np.int64), sizes)  # the break each row is for
+        cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, AtomLookup(eng))
+        which, cand, cp = which[ok], cand[ok], cp[ok]
+        if eng.size > 1:
+            which, cand, *xyz = eng.gather(which, cand, *(np.ascontiguousarray(cp[:, k]) for k in range(3)))
+            cp = np.column_stack(xyz)
+        # per break, sorted and without the ghost copies (first row kept): a rank-count-free order
+        _, first = np.unique(which * len(self.radius_sum) + cand, return_index=True)
+        which, cand, cp = which[first], cand[first], cp[first]
+        cuts = np.searchsorted(which, np.arange(len(bonds) + 1))
+        return [(int(bonds[k]), points[k], cand[cuts[k]:cuts[k + 1]], cp[cuts[k]:cuts[k + 1]])
+                for k in range(len(bonds))]
 
 
 class _LiveView(View):
