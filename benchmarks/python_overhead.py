@@ -86,13 +86,16 @@ def main() -> None:
           f"({100 * (s['wall_run_s'] / bare_loop - 1):+.1f} %)")
     # the same split inside one run, so the machine's drift between runs cancels: the hook's
     # time (rank 0, collectives' waits included) and the plugin's AE energy sums
-    hooks = s.get("wall_reporters_s")
+    # (the least over ranks: a rank that arrives first at a collective waits for the others)
+    hooks = s.get("wall_reporters_min_s")
     sums = (s.get("ae_recording") or {}).get("wall_energy_sums_s", 0.0)
     if hooks is not None:
         extra = hooks + sums
-        print(f"  inside that loop: reporters {hooks:.1f} s + AE energy sums in the plugin {sums:.1f} s "
-              f"= {100 * extra / s['wall_run_s']:.1f} % of it, {100 * extra / (s['wall_run_s'] - extra):+.1f} % "
-              "over the same loop without them")
+        rest = s["wall_run_s"] - extra
+        print(f"  inside that loop: reporters {hooks:.1f} s (rank 0 {s['wall_reporters_s']:.1f} s, waits "
+              f"included) + AE energy sums in the plugin {sums:.1f} s = {100 * extra / rest:+.1f} % over "
+              f"the loop without them ({rest:.1f} s); with deck generation and output "
+              f"{100 * (t_run - rest) / rest:+.1f} % over it")
     print(f"eild-lmp run, AE off:           {t_noae:8.1f} s  -> Python layer adds {100 * (t_noae / t_lmp - 1):+.1f} %")
     print(f"  loop with reporters vs bare:  {s0['wall_run_s']:8.1f} s vs {bare_loop:.1f} s "
           f"({100 * (s0['wall_run_s'] / bare_loop - 1):+.1f} %)")

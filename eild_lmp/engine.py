@@ -68,13 +68,20 @@ class Breaks:
 class AtomLookup:
     """Positions of this rank's atoms (local and ghost) by tag, at the current step.
 
-    Sorting the tags is the expensive part: build one per step, not per break.
+    Sorting the tags is the expensive part: the sort is kept on the engine and
+    reused while the atoms stay in the same slots (LAMMPS moves them only when
+    it rebuilds its neighbour lists), which a comparison of the tags detects.
     """
 
     def __init__(self, eng: "Engine"):
         tag, self.x = eng.tags_and_positions()
-        self.order = np.argsort(tag, kind="stable")
-        self.sorted_tags = tag[self.order]
+        cached = getattr(eng, "_tag_sort", None)
+        if cached is not None and np.array_equal(cached[0], tag):
+            _, self.order, self.sorted_tags = cached
+        else:
+            self.order = np.argsort(tag, kind="stable")
+            self.sorted_tags = tag[self.order]
+            eng._tag_sort = (tag.copy(), self.order, self.sorted_tags)
 
     def where(self, tags: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Row in ``x`` of each tag, and whether this rank holds it."""
@@ -527,7 +534,8 @@ class Engine:
         -------
         dict
             ``stopped_by`` ('stop_rule', 'max_deflection', 'abort'), step counts, wall times
-            (``wall_reporters_s``: the part spent in the reporters' hook on this rank).
+            (``wall_reporters_s``: the part spent in the reporters' hook on this rank,
+            ``wall_reporters_min_s``: the least over ranks, i.e. without waits in collectives).
         """
         import gc
 
@@ -573,6 +581,9 @@ class Engine:
         for r in self.reporters:
             if hasattr(r, "finish"):
                 r.finish(self)
+        # a rank that reaches a collective first waits there for the others (LAMMPS's work is
+        # never perfectly balanced), so the least time over ranks is the hook's own cost
+        hooks_min = self.comm.allreduce(self.wall_hooks, op=rt.mpi().MIN) if self.size > 1 else self.wall_hooks
         return {
             "stopped_by": stopped_by,
             "abort_reason": self.abort_reason,
@@ -583,6 +594,7 @@ class Engine:
             "wall_loading_s": t_load,
             "wall_run_s": wall,
             "wall_reporters_s": self.wall_hooks,
+            "wall_reporters_min_s": hooks_min,
         }
 
     def close(self) -> None:

@@ -379,6 +379,7 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
         "wall_loading_s": info.get("wall_loading_s"),
         "wall_run_s": info.get("wall_run_s"),
         "wall_reporters_s": info.get("wall_reporters_s"),
+        "wall_reporters_min_s": info.get("wall_reporters_min_s"),
         "us_per_particle_step": (
             1e6 * info["wall_run_s"] / (specimen.n_particles * max(info["steps"], 1))
             if info.get("wall_run_s") else None
