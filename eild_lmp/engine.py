@@ -10,7 +10,9 @@ Reporters (see :mod:`eild_lmp.reporters`) say what they need and when:
 * ``on_states(engine, step, states)``: those states.
 
 The engine computes nothing nobody asked for: the per-step ``fix external``
-callback exists only if some reporter wants every step, and bond forces are
+callback exists only if some reporter wants every step (a reporter with
+``install_break_trigger(engine, cfunc)`` can instead have the hook called
+at the steps with breaks, from C++), and bond forces are
 evaluated (``compute bond/local`` restricted to a group whose mask bits the
 engine sets directly) only for the bonds some reporter watches at that step.
 
@@ -23,6 +25,7 @@ rank that owns its lower-tag atom) and are merged by the reporters at the end.
 from __future__ import annotations
 
 import ctypes
+import math
 import os
 import time
 from dataclasses import dataclass, field
@@ -34,6 +37,10 @@ from . import lammps_runtime as rt
 from .errors import RunFailedError
 from .plan import RunPlan
 from .specimen import Specimen
+
+
+# what a break trigger calls: (context, step)
+_TRIGGER_FUNC = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int64)
 
 
 @dataclass
@@ -204,6 +211,15 @@ class Engine:
             return
         # the hook runs whenever the breakage buffer is read: a reporter's interval must be a multiple
         every = self.brk_every
+        triggers = [r for r in self.reporters if hasattr(r, "install_break_trigger")]
+        intervals = [r.every for r in self.reporters if getattr(r, "every", None)]
+        if triggers and every == 1 and intervals:
+            # the buffer is filled every step, but a reporter (the plugin's AE fix) calls the
+            # hook at the steps with breaks: the per-step hook can wait for the others' intervals
+            self._trigger_cfunc = _TRIGGER_FUNC(lambda _ctx, step: self._callback(None, step, 0, None, None, None))
+            for r in triggers:
+                r.install_break_trigger(self, self._trigger_cfunc)
+            every = math.gcd(*intervals)
         bad = [type(r).__name__ for r in self.reporters if getattr(r, "every", None) and r.every % every]
         if bad:
             raise ValueError(

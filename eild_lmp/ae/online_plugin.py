@@ -69,6 +69,7 @@ class AEFix:
                 ("eild_ae_set_energies", [ctypes.c_void_p, ctypes.c_char_p, _INT_P, ctypes.c_int, _DBL_P, _DBL_P]),
                 ("eild_ae_counts", [ctypes.c_void_p, ctypes.c_char_p, _DBL_P]),
                 ("eild_ae_set_counts", [ctypes.c_void_p, ctypes.c_char_p, _DBL_P]),
+                ("eild_ae_set_trigger", [ctypes.c_void_p, ctypes.c_char_p, ctypes.c_void_p, ctypes.c_void_p]),
             ):
                 f = getattr(lib, name)
                 f.argtypes, f.restype = args, ctypes.c_int
@@ -147,6 +148,11 @@ class AEFix:
                                                   last.ctypes.data_as(_DBL_P), frozen.ctypes.data_as(_DBL_P)),
                     "restoring energies")
 
+    def set_trigger(self, cfunc) -> None:
+        """Have the fix call ``cfunc(None, step)`` at every step with breaks (keep ``cfunc`` alive)."""
+        self._check(self.lib.eild_ae_set_trigger(self.handle, self.id, ctypes.cast(cfunc, ctypes.c_void_p), None),
+                    "the break trigger")
+
     def counts(self) -> tuple[int, int, float]:
         """Steps at which events were evaluated, the most bonds watched at one step, and the
         wall time the fix has spent on this rank since it was created [s]."""
@@ -165,7 +171,7 @@ class PluginOnlineAE:
     Parameters as :class:`~eild_lmp.ae.online.OnlineAE`.
     """
 
-    every = 1
+    every = None  # called at every step with breaks, through the fix's trigger
 
     def __init__(self, specimen, lam: float, cluster: bool, vp: float, dt: float, log_base: str = "ln",
                  directory: Path | None = None):
@@ -185,9 +191,18 @@ class PluginOnlineAE:
         self._restored: dict | None = None
 
     # ------------------------------------------------------------------ hooks
+    def _ensure_fix(self, eng: Engine) -> None:
+        if self.fix is None:
+            eng.lmp.command(f"fix {FIX_ID} all JCFPM/AE")
+            self.fix = AEFix(eng)
+
+    def install_break_trigger(self, eng: Engine, cfunc) -> None:
+        """Let the fix call the engine's hook at the steps with breaks (the engine asks)."""
+        self._ensure_fix(eng)
+        self.fix.set_trigger(cfunc)
+
     def start(self, eng: Engine) -> None:
-        eng.lmp.command(f"fix {FIX_ID} all JCFPM/AE")
-        self.fix = AEFix(eng)
+        self._ensure_fix(eng)
         if self._restored is not None:
             self._push(self._restored)
             self._restored = None

@@ -27,12 +27,17 @@
    depend on the number of ranks or on which rank holds which bond, and equal
    the Python detector's to the last bit.
 
+   Optionally (eild_ae_set_trigger) the fix calls a function at every step
+   with breaks, after the break log has collected them: the Python side then
+   needs no hook at the other steps.
+
    Bond ids: bond_style jcfpm decks give each bond its own type, type = id + 1. */
 
 #include "fix_jcfpm_ae.h"
 
 #include "atom.h"
 #include "error.h"
+#include "fix_jcfpm_breaks.h"
 #include "fix_jcfpm_state.h"
 #include "force.h"
 #include "lammps.h"
@@ -51,7 +56,7 @@ using namespace FixConst;
 static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
 
 FixJCFpmAE::FixJCFpmAE(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), seconds(0.0), map_calls(-1), state(nullptr), nbonds(0)
+    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), seconds(0.0), map_calls(-1), state(nullptr), breaks(nullptr), nbonds(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix JCFPM/AE command: expected fix ID group JCFPM/AE");
   nevery = 1;
@@ -65,7 +70,7 @@ FixJCFpmAE::FixJCFpmAE(LAMMPS *lmp, int narg, char **arg) :
 
 int FixJCFpmAE::setmask()
 {
-  return END_OF_STEP;
+  return POST_FORCE | END_OF_STEP;
 }
 
 void FixJCFpmAE::init()
@@ -75,6 +80,19 @@ void FixJCFpmAE::init()
   state = dynamic_cast<FixJCFpmState *>(modify->get_fix_by_id("JCFPM_STATE"));
   if (!state) error->all(FLERR, "fix JCFPM/AE: the state of bond_style jcfpm is missing");
   if (atom->nbondtypes != nbonds) error->all(FLERR, "fix JCFPM/AE: the number of bond types changed");
+  auto logs = modify->get_fix_by_style("^JCFPM/BREAKS$");
+  breaks = logs.empty() ? nullptr : dynamic_cast<FixJCFpmBreaks *>(logs.front());
+  if (trigger && (!breaks || breaks->interval() != 1))
+    error->all(FLERR, "fix JCFPM/AE: a break trigger needs the break log read every step (store/local ID 1)");
+  // the trigger must see this step's breaks: the break log's post_force has to come first
+  if (trigger) {
+    int me = -1, log = -1;
+    for (int i = 0; i < modify->nfix; i++) {
+      if (modify->fix[i] == this) me = i;
+      if (modify->fix[i] == breaks) log = i;
+    }
+    if (log > me) error->all(FLERR, "fix JCFPM/AE: define it after the break log of bond_style jcfpm");
+  }
   map_calls = -1;    // a new run may have rebuilt the bond list
 }
 
@@ -230,6 +248,14 @@ void FixJCFpmAE::map_bonds()
   map_calls = neighbor->ncalls;
 }
 
+void FixJCFpmAE::post_force(int /*vflag*/)
+{
+  if (!trigger) return;
+  int mine = breaks->size_local_rows, all = 0;
+  MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_SUM, world);
+  if (all > 0) trigger(trigger_ctx, update->ntimestep);
+}
+
 void FixJCFpmAE::end_of_step()
 {
   bool any = false;
@@ -342,6 +368,14 @@ int eild_ae_set_counts(void *handle, const char *id, const double *in)
   if (!f) return -1;
   f->nevaluated = (bigint) in[0];
   f->max_watched = (int) in[1];
+  return 0;
+}
+
+int eild_ae_set_trigger(void *handle, const char *id, FixJCFpmAE::Trigger f, void *ctx)
+{
+  FixJCFpmAE *fix = ae_fix(handle, id);
+  if (!fix) return -1;
+  fix->set_trigger(f, ctx);
   return 0;
 }
 

@@ -9,12 +9,14 @@
 namespace LAMMPS_NS {
 
 class FixJCFpmState;
+class FixJCFpmBreaks;
 
 class FixJCFpmAE : public Fix {
  public:
   FixJCFpmAE(class LAMMPS *, int, char **);
   int setmask() override;
   void init() override;
+  void post_force(int) override;
   void end_of_step() override;
   double memory_usage() override;
 
@@ -28,6 +30,13 @@ class FixJCFpmAE : public Fix {
   int energies(const int *bonds, int n, double *last, double *frozen) const;
   int set_energies(const int *bonds, int n, const double *last, const double *frozen);
   int n_open() const;
+  // called at every step with breaks (on every rank, after the break log's post_force)
+  typedef void (*Trigger)(void *ctx, bigint step);
+  void set_trigger(Trigger f, void *ctx)
+  {
+    trigger = f;
+    trigger_ctx = ctx;
+  }
   bigint nevaluated;    // steps at which events were evaluated
   int max_watched;      // most bonds watched at one step
   double seconds;       // wall time spent in end_of_step on this rank
@@ -55,6 +64,9 @@ class FixJCFpmAE : public Fix {
   std::vector<double> last_e, frozen;    // by bond id, the same on every rank
   std::vector<double> e_mine, e_all;
   FixJCFpmState *state;
+  FixJCFpmBreaks *breaks;
+  Trigger trigger = nullptr;
+  void *trigger_ctx = nullptr;
   int nbonds;
 
   Slot *find(int number);

@@ -23,6 +23,8 @@ class FixJCFpmBreaks : public Fix {
     ncracks[1] = shear;
   }
 
+  int interval() const { return nreset; }
+
   void add(double step, double id1, double id2, const double *cp, int mode, double fn, double fs);
 
  private:
