@@ -120,7 +120,66 @@ class _LiveView(View):
         return np.array([self.o.point[int(b)] for b in bonds])
 
 
-class OnlineAE:
+class OnlineDetector:
+    """What both online reporters share: the settings, the break neighbourhoods, the
+    detector's decisions state and the output. Parameters as :class:`OnlineAE`."""
+
+    every = 1
+
+    def __init__(self, specimen, lam: float, cluster: bool, vp: float, dt: float, log_base: str = "ln",
+                 directory: Path | None = None):
+        self.lam, self.cluster, self.vp, self.dt, self.log_base = float(lam), bool(cluster), float(vp), float(dt), log_base
+        self.near = BreakNeighbourhoods(specimen, lam)
+        self.radius_sum = self.near.radius_sum
+        self.directory = Path(directory) if directory is not None else None
+        self.det = EventDetector(lam, vp, dt, cluster, log_base, forget_closed=True)
+        self.bstep = np.full(len(specimen.bonds), np.iinfo(np.int64).max // 4, np.int64)
+        self.point: dict[int, np.ndarray] = {}
+        self.cand: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self.pending: list[int] = []
+
+    @property
+    def margin_max(self) -> float:
+        return self.near.margin_max
+
+    def _take_breaks(self, eng: Engine, step: int, breaks: Breaks) -> list[int]:
+        """Record the step's breaks and their candidates for the detector; the bonds, in order."""
+        bonds = []
+        for bond, p, cand, cp in self.near.at_breaks(eng, breaks):
+            self.bstep[bond] = step
+            self.point[bond] = p
+            self.cand[bond] = (cand, cp)
+            self.pending.append(bond)
+            bonds.append(bond)
+        return bonds
+
+    def _write(self, eng: Engine, counts: dict) -> dict:
+        """Write ``online_events.csv`` and ``recording.json`` (rank 0) with the reporter's ``counts``."""
+        from ..rundir import write_csv, write_json
+        from .replay import events_frame
+
+        cat = self.det.catalogue()
+        info = {
+            "mode": "online",
+            "lambda": self.lam,
+            "lambda_max": self.lam,
+            "clustered": self.cluster,
+            "magnitude_log": self.log_base,
+            "vp_m_s": self.vp,
+            "dt_s": self.dt,
+            "n_events_started": int(cat.started),
+            "n_events_written": int(len(cat.written())),
+            "candidate_margin_max_m": self.near.margin_max,
+            **counts,
+        }
+        if eng.rank == 0 and self.directory is not None:
+            self.directory.mkdir(parents=True, exist_ok=True)
+            write_csv(self.directory / "online_events.csv", events_frame(cat, self.dt))
+            write_json(self.directory / "recording.json", info)
+        return info
+
+
+class OnlineAE(OnlineDetector):
     """Reporter: clustered AE events detected while the run goes.
 
     Parameters
@@ -141,42 +200,24 @@ class OnlineAE:
         ``RUN_DIR/ae``.
     """
 
-    every = 1
-
     def __init__(self, specimen, lam: float, cluster: bool, vp: float, dt: float, log_base: str = "ln",
                  directory: Path | None = None):
+        super().__init__(specimen, lam, cluster, vp, dt, log_base, directory)
         n = len(specimen.bonds)
-        self.lam, self.cluster, self.vp, self.dt, self.log_base = float(lam), bool(cluster), float(vp), float(dt), log_base
-        self.near = BreakNeighbourhoods(specimen, lam)
-        self.radius_sum = self.near.radius_sum
-        self.directory = Path(directory) if directory is not None else None
-        self.det = EventDetector(lam, vp, dt, cluster, log_base, forget_closed=True)
         self.view = _LiveView(self)
-        self.bstep = np.full(n, np.iinfo(np.int64).max // 4, np.int64)
         self.e_now = np.zeros(n)
         self.e_last = np.full(n, np.nan)  # energy at the last probed step (frozen at a break)
         self.frozen = np.full(n, np.nan)
-        self.point: dict[int, np.ndarray] = {}
-        self.cand: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self.pending: list[int] = []
         self.probed_steps = 0
         self.max_watched = 0
         self._watched = np.empty(0, np.int64)
         self._reset_counts()
         self._dirty = False
 
-    @property
-    def margin_max(self) -> float:
-        return self.near.margin_max
-
     # ------------------------------------------------------------------ hooks
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
-        for bond, p, cand, cp in self.near.at_breaks(eng, breaks):
-            self.bstep[bond] = step
+        for bond in self._take_breaks(eng, step, breaks):
             self.frozen[bond] = self.e_last[bond]
-            self.point[bond] = p
-            self.cand[bond] = (cand, cp)
-            self.pending.append(bond)
         self._dirty = True
 
     def _reset_counts(self) -> None:
@@ -252,26 +293,4 @@ class OnlineAE:
     # ------------------------------------------------------------------ output
     def write(self, eng: Engine) -> dict:
         """Write ``online_events.csv`` and ``recording.json`` (rank 0)."""
-        from ..rundir import write_csv, write_json
-        from .replay import events_frame
-
-        cat = self.det.catalogue()
-        info = {
-            "mode": "online",
-            "lambda": self.lam,
-            "lambda_max": self.lam,
-            "clustered": self.cluster,
-            "magnitude_log": self.log_base,
-            "vp_m_s": self.vp,
-            "dt_s": self.dt,
-            "n_events_started": int(cat.started),
-            "n_events_written": int(len(cat.written())),
-            "candidate_margin_max_m": self.margin_max,
-            "probed_steps": int(self.probed_steps),
-            "max_watched_bonds": int(self.max_watched),
-        }
-        if eng.rank == 0 and self.directory is not None:
-            self.directory.mkdir(parents=True, exist_ok=True)
-            write_csv(self.directory / "online_events.csv", events_frame(cat, self.dt))
-            write_json(self.directory / "recording.json", info)
-        return info
+        return self._write(eng, {"probed_steps": int(self.probed_steps), "max_watched_bonds": int(self.max_watched)})

@@ -27,8 +27,8 @@ import numpy as np
 
 from ..engine import Breaks, Engine
 from ..errors import RunFailedError
-from .events import EventDetector, magnitude
-from .online import BreakNeighbourhoods, _LiveView
+from .events import magnitude
+from .online import OnlineDetector, _LiveView
 
 FIX_ID = "eild_ae"
 
@@ -165,7 +165,7 @@ class AEFix:
         self._check(self.lib.eild_ae_set_counts(self.handle, self.id, v.ctypes.data_as(_DBL_P)), "the counts")
 
 
-class PluginOnlineAE:
+class PluginOnlineAE(OnlineDetector):
     """Reporter: clustered AE events detected while a jcfpm run goes, energies summed in the plugin.
 
     Parameters as :class:`~eild_lmp.ae.online.OnlineAE`.
@@ -175,17 +175,8 @@ class PluginOnlineAE:
 
     def __init__(self, specimen, lam: float, cluster: bool, vp: float, dt: float, log_base: str = "ln",
                  directory: Path | None = None):
-        n = len(specimen.bonds)
-        self.lam, self.cluster, self.vp, self.dt, self.log_base = float(lam), bool(cluster), float(vp), float(dt), log_base
-        self.near = BreakNeighbourhoods(specimen, lam)
-        self.radius_sum = self.near.radius_sum
-        self.directory = Path(directory) if directory is not None else None
-        self.det = EventDetector(lam, vp, dt, cluster, log_base, forget_closed=True)
+        super().__init__(specimen, lam, cluster, vp, dt, log_base, directory)
         self.view = _DecisionView(self)
-        self.bstep = np.full(n, np.iinfo(np.int64).max // 4, np.int64)
-        self.point: dict[int, np.ndarray] = {}
-        self.cand: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-        self.pending: list[int] = []
         self.fix: AEFix | None = None
         self._sent: dict[int, int] = {}  # event number -> neighbours handed to the fix
         self._restored: dict | None = None
@@ -208,11 +199,7 @@ class PluginOnlineAE:
             self._restored = None
 
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
-        for bond, p, cand, cp in self.near.at_breaks(eng, breaks):
-            self.bstep[bond] = step
-            self.point[bond] = p
-            self.cand[bond] = (cand, cp)
-            self.pending.append(bond)
+        self._take_breaks(eng, step, breaks)
 
     def on_step(self, eng: Engine, step: int) -> None:
         if not self.pending:
@@ -287,29 +274,7 @@ class PluginOnlineAE:
     # ------------------------------------------------------------------ output
     def write(self, eng: Engine) -> dict:
         """Write ``online_events.csv`` and ``recording.json`` (rank 0)."""
-        from ..rundir import write_csv, write_json
-        from .replay import events_frame
-
-        cat = self.det.catalogue()
         evaluated, max_watched, seconds = self.fix.counts() if self.fix is not None else (0, 0, 0.0)
-        info = {
-            "mode": "online",
-            "energy_sums": "plugin",
-            "lambda": self.lam,
-            "lambda_max": self.lam,
-            "clustered": self.cluster,
-            "magnitude_log": self.log_base,
-            "vp_m_s": self.vp,
-            "dt_s": self.dt,
-            "n_events_started": int(cat.started),
-            "n_events_written": int(len(cat.written())),
-            "candidate_margin_max_m": self.near.margin_max,
-            "probed_steps": evaluated,
-            "max_watched_bonds": max_watched,
-            "wall_energy_sums_s": seconds,  # rank 0's time in the fix (since the start or the resume)
-        }
-        if eng.rank == 0 and self.directory is not None:
-            self.directory.mkdir(parents=True, exist_ok=True)
-            write_csv(self.directory / "online_events.csv", events_frame(cat, self.dt))
-            write_json(self.directory / "recording.json", info)
-        return info
+        return self._write(eng, {"energy_sums": "plugin", "probed_steps": evaluated, "max_watched_bonds": max_watched,
+                                 # rank 0's time in the fix (since the start or the resume)
+                                 "wall_energy_sums_s": seconds})

@@ -151,6 +151,15 @@ int FixJCFpmAE::restore(int number, int window, const int *bonds, int n, const d
   return 0;
 }
 
+void FixJCFpmAE::values_of(const Slot &s, double *v)
+{
+  v[REFERENCE] = s.reference;
+  v[FIRST] = s.first;
+  v[ELAPSED] = s.elapsed;
+  v[DE_MAX] = s.de_max;
+  v[END_STEP] = (double) s.end_step;
+}
+
 int FixJCFpmAE::take_closed(int *numbers, double *values, int cap)
 {
   int k = 0;
@@ -158,12 +167,7 @@ int FixJCFpmAE::take_closed(int *numbers, double *values, int cap)
   for (auto &s : slots) {
     if (s.closed && k < cap) {
       numbers[k] = s.number;
-      double *v = values + (size_t) k * NVAL;
-      v[REFERENCE] = s.reference;
-      v[FIRST] = s.first;
-      v[ELAPSED] = s.elapsed;
-      v[DE_MAX] = s.de_max;
-      v[END_STEP] = (double) s.end_step;
+      values_of(s, values + (size_t) k * NVAL);
       k++;
     } else {
       keep.push_back(std::move(s));
@@ -180,12 +184,7 @@ int FixJCFpmAE::open_state(int *numbers, double *values, int cap) const
     if (s.closed) continue;
     if (k >= cap) return -3;
     numbers[k] = s.number;
-    double *v = values + (size_t) k * NVAL;
-    v[REFERENCE] = s.reference;
-    v[FIRST] = s.first;
-    v[ELAPSED] = s.elapsed;
-    v[DE_MAX] = s.de_max;
-    v[END_STEP] = (double) s.end_step;
+    values_of(s, values + (size_t) k * NVAL);
     k++;
   }
   return k;

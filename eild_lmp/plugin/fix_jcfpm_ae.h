@@ -70,6 +70,7 @@ class FixJCFpmAE : public Fix {
   int nbonds;
 
   Slot *find(int number);
+  static void values_of(const Slot &s, double *v);
   void watch(int bond);
   void unwatch(int bond);
   void map_bonds();
