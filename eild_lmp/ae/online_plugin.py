@@ -43,6 +43,11 @@ class _DecisionView(_LiveView):
         return np.zeros(len(bonds))
 
 
+def _take_numbers(ev, v) -> None:
+    """An event's running numbers from a fix row ``reference first elapsed de_max end_step``."""
+    ev.reference, ev.first_evaluation, ev.elapsed, ev.de_max = float(v[0]), bool(v[1]), int(v[2]), float(v[3])
+
+
 class AEFix:
     """The plugin's ``fix JCFPM/AE`` of one LAMMPS instance, through its C entry points.
 
@@ -225,7 +230,7 @@ class PluginOnlineAE(OnlineDetector):
         by_number = {e.number: e for e in self.det.open_events}
         for number, v in zip(numbers.tolist(), values):
             ev = by_number.pop(number)
-            ev.reference, ev.first_evaluation, ev.elapsed, ev.de_max = float(v[0]), bool(v[1]), int(v[2]), float(v[3])
+            _take_numbers(ev, v)
             ev.end_step, ev.closed = int(v[4]), True
             ev.centroid = np.array([self.point[int(b)] for b in ev.breaks]).mean(axis=0)
             ev.centroid_stale = False
@@ -247,7 +252,7 @@ class PluginOnlineAE(OnlineDetector):
         if [e.number for e in opened] != numbers.tolist():
             raise RunFailedError("internal: the plugin's open AE events differ from the detector's")
         for ev, v in zip(opened, values):
-            ev.reference, ev.first_evaluation, ev.elapsed, ev.de_max = float(v[0]), bool(v[1]), int(v[2]), float(v[3])
+            _take_numbers(ev, v)
         members = np.unique(np.concatenate([np.asarray(e.nearby, np.int64) for e in opened])) if opened else \
             np.empty(0, np.int64)
         last, frozen = self.fix.energies(members)
