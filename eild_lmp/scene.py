@@ -66,10 +66,17 @@ class SpecimenConfig(_Section):
     radius_min_mm: PositiveFloat = Field(description="smallest sphere radius [mm]")
     radius_max_mm: PositiveFloat = Field(description="largest sphere radius [mm]")
     seed: NonNegativeInt = Field(1, description="seed of the packing generator")
+    packing: Literal["dense", "yade_like"] = Field(
+        "dense",
+        description="generator: 'dense' fills the box itself, walls flatten the faces (solid fraction "
+        "about 0.6 over the box); 'yade_like' cuts the beam out of a periodic bulk keeping the spheres wholly "
+        "inside, as Yade's randomDensePack (about 0.50 over the box, 0.57 in the bulk)",
+    )
     packing_fraction: Union[Auto, Annotated[float, Field(gt=0.05, lt=0.74)]] = Field(
         "auto",
-        description="solid fraction of the generated packing; 'auto' = 0.97 of the "
-        "estimated jamming fraction of this box",
+        description="solid fraction the generator fills: of the box ('dense'; 'auto' = 0.97 of the "
+        "estimated jamming fraction of this box) or of the periodic bulk ('yade_like'; 'auto' = 0.571, "
+        "randomDensePack's)",
     )
     packing_file: Path | None = Field(
         None, description="Yade x_y_z_r text packing (m) that replaces generation"
@@ -99,6 +106,8 @@ class SpecimenConfig(_Section):
                 f"radius range inverted: radius_min_mm = {self.radius_min_mm} > "
                 f"radius_max_mm = {self.radius_max_mm}"
             )
+        if self.packing_file is not None and ({"packing", "packing_fraction"} & self.model_fields_set):
+            raise ValueError("packing_file replaces generation: give it without packing / packing_fraction")
         dims = {"length_mm": self.length_mm, "height_mm": self.height_mm, "depth_mm": self.depth_mm}
         key = min(dims, key=dims.get)
         if self.packing_file is None and dims[key] < 2 * self.radius_max_mm:

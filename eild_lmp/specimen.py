@@ -27,7 +27,7 @@ import pandas as pd
 from . import heterogeneity as het
 from .bonds import BondTable, bond_properties, find_bonds
 from .errors import InputError
-from .packing import Packing, dense_random_packing, max_overlaps, read_packing_file
+from .packing import Packing, dense_random_packing, max_overlaps, read_packing_file, yade_like_packing
 from .scene import Scene
 from .timestep import critical_timestep
 
@@ -90,7 +90,8 @@ def _packing_for(scene: Scene) -> Packing:
     rmin, rmax = sp.radius_min_mm * 1e-3, sp.radius_max_mm * 1e-3
     if sp.packing_file is None:
         box = np.array([sp.length_mm, sp.depth_mm, sp.height_mm]) * 1e-3
-        return dense_random_packing(box, rmin, rmax, sp.seed, sp.packing_fraction)
+        generate = {"dense": dense_random_packing, "yade_like": yade_like_packing}[sp.packing]
+        return generate(box, rmin, rmax, sp.seed, sp.packing_fraction)
     packing = read_packing_file(sp.packing_file, sp.packing_axes)
     r = packing.radii
     tol = 1e-6 * rmax

@@ -7,8 +7,10 @@ from eild_lmp.packing import (
     dense_random_packing,
     estimated_jamming_fraction,
     max_overlaps,
+    packing_statistics,
     read_packing_file,
     write_packing_file,
+    yade_like_packing,
 )
 
 from .conftest import INPUTS, SHARED, requires_shared
@@ -101,3 +103,50 @@ def test_specimen_does_not_depend_on_blas_threads():
         b = build_specimen(scene)
     assert np.array_equal(a.packing.positions, b.packing.positions)
     assert np.array_equal(a.bonds.id1, b.bonds.id1) and np.array_equal(a.bonds.alpha, b.bonds.alpha)
+
+
+# ---------------------------------------------------------------- the Yade-like generator
+
+
+@pytest.fixture(scope="module")
+def yade_like_small():
+    return yade_like_packing(BOX, RMIN, RMAX, seed=3)
+
+
+def test_yade_like_is_inside_the_box_without_overlaps(yade_like_small):
+    p = yade_like_small
+    pair, wall = max_overlaps(p.positions, p.radii, p.box)
+    assert pair < 0 and wall <= 0
+    # faces are not flattened: no sphere is pressed against a wall as the dense generator's are
+    lo = (p.positions - p.radii[:, None]).min(axis=0)
+    assert np.all(lo >= 0)
+    assert p.solid_fraction() < 0.53
+
+
+def test_yade_like_is_seeded(yade_like_small):
+    again = yade_like_packing(BOX, RMIN, RMAX, seed=3)
+    assert np.array_equal(again.positions, yade_like_small.positions)
+    assert not np.array_equal(yade_like_packing(BOX, RMIN, RMAX, seed=4).radii[:10], yade_like_small.radii[:10])
+
+
+def test_yade_like_refuses_a_jammed_bulk():
+    with pytest.raises(InputError, match="jammed"):
+        yade_like_packing(BOX, RMIN, RMAX, seed=1, bulk_fraction=0.72, max_iterations=200)
+
+
+@requires_shared()
+def test_yade_like_matches_randomDensePack_paper_size():
+    """The shared Yade paper-size packing against ours (another seed): the issue's acceptance numbers."""
+    yade = read_packing_file(SHARED / "paper_size" / "beam_80x240x40.txt")
+    ours = yade_like_packing(np.array([240e-3, 40e-3, 80e-3]), RMIN, RMAX, seed=11)
+    sy, so = packing_statistics(yade), packing_statistics(ours)
+    assert abs(so["solid_fraction_box"] - sy["solid_fraction_box"]) < 0.01
+    assert abs(so["solid_fraction_bulk"] - sy["solid_fraction_bulk"]) < 0.01
+    assert abs(so["bonds_per_sphere"] - sy["bonds_per_sphere"]) < 0.1
+    assert abs(so["n"] - sy["n"]) < 0.01 * sy["n"]
+    # the radius distributions: uniform in both, and the same after the crop favoured the small spheres
+    assert stats.ks_2samp(ours.radii, yade.radii).pvalue > 0.01
+    assert abs(ours.radii.mean() - yade.radii.mean()) < 0.005e-3
+    # the solid fraction rises from 0 to the bulk over the first sphere diameter at every face
+    assert np.max(np.abs(np.array(so["face_profile"]) - np.array(sy["face_profile"]))) < 0.03
+    assert so["face_profile"][0] < 0.05 and so["face_profile"][-1] > 0.53
