@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .plan import RunPlan
+from .plan import RunPlan, elastic_zone_bonds
 from .scene import Scene
 from .specimen import Specimen
 
@@ -119,11 +119,23 @@ def bond_coeff_table(bond_law: str, kn, ks, fn_max, fs_max, tan_phi=None) -> tup
 
 
 def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
-    """Write one ``bond_coeff`` per bond for the chosen bond law."""
+    """Write one ``bond_coeff`` per bond for the chosen bond law.
+
+    The bonds of an elastic zone near the loaders get strengths no force reaches
+    (:func:`eild_lmp.plan.elastic_zone_bonds`); ``bonds.csv`` keeps their true ones.
+    """
     b = specimen.bonds
-    header, rows, fmt = bond_coeff_table(plan.bond_law, b.kn, b.ks, b.fn_max, b.fs_max, plan.tan_phi)
+    fn_max, fs_max = b.fn_max, b.fs_max
+    zone = elastic_zone_bonds(specimen, plan)
+    if len(zone):
+        fn_max, fs_max = fn_max.copy(), fs_max.copy()
+        fn_max[zone] = fs_max[zone] = HUGE
+    header, rows, fmt = bond_coeff_table(plan.bond_law, b.kn, b.ks, fn_max, fs_max, plan.tan_phi)
     with open(path, "w", encoding="ascii") as f:
         f.write(header)
+        if len(zone):
+            f.write(f"# {len(zone)} bonds within {plan.elastic_zone_radius * 1e3:.6g} mm of a loader's contact line "
+                    f"stay elastic: strengths {HUGE:g}\n")
         np.savetxt(f, rows, fmt=fmt)
 
 

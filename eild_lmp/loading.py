@@ -57,6 +57,25 @@ class ThreePointBending:
         return 3.0 * load * self.span / (2.0 * self.depth * self.height**2)
 
 
+def loader_contact_lines(geometry: ThreePointBending) -> np.ndarray:
+    """(x, z) of the three lines where the loaders touch the beam [m]: support 1, support 2, piston."""
+    r = geometry.loader_radius
+    return np.array([
+        [geometry.support_x[0], geometry.support_z[0] + r],
+        [geometry.support_x[1], geometry.support_z[1] + r],
+        [geometry.piston_x, geometry.piston_z - r],
+    ])
+
+
+def distance_to_loaders(x: np.ndarray, z: np.ndarray, geometry: ThreePointBending) -> np.ndarray:
+    """Distance in the x-z plane from each point to the nearest loader contact line [m]."""
+    lines = loader_contact_lines(geometry)
+    x, z = np.asarray(x, float), np.asarray(z, float)
+    if not len(x):
+        return np.empty(0)
+    return np.hypot(x[:, None] - lines[None, :, 0], z[:, None] - lines[None, :, 1]).min(axis=1)
+
+
 def _touching_z(px, pz, pr, x_axis, radius, above: bool) -> float:
     """z of a cylinder axis at ``x_axis`` that just touches the nearest sphere.
 

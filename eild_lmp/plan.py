@@ -62,6 +62,9 @@ class RunPlan:
         Largest AE window factor recorded.
     ae_window_steps : int
         Steps recorded after each break, floor(lambda_max 2 r_max / (vp dt)) + 2.
+    elastic_zone_radius : float
+        Bonds whose contact point lies this close to a loader's contact line never break
+        (``[loading] loader_contact = "elastic_zone"``) [m]; 0: none.
     bond_law : str
     tan_phi : float
         tan of the friction angle.
@@ -101,6 +104,7 @@ class RunPlan:
     wall_poisson: float
     young: float
     poisson: float
+    elastic_zone_radius: float = 0.0
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -219,4 +223,17 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         wall_poisson=float(nu_w),
         young=float(young),
         poisson=float(nu_s),
+        elastic_zone_radius=(float(load.elastic_zone_radii * geom.loader_radius)
+                             if load.loader_contact == "elastic_zone" else 0.0),
     )
+
+
+def elastic_zone_bonds(specimen: Specimen, plan: RunPlan) -> np.ndarray:
+    """Sorted ids of the bonds that stay elastic near the loaders (empty without an elastic zone)."""
+    if plan.elastic_zone_radius <= 0:
+        return np.empty(0, np.int64)
+    from .loading import distance_to_loaders
+
+    cp = specimen.bonds.contact_points(specimen.packing.positions)
+    near = distance_to_loaders(cp[:, 0], cp[:, 2], plan.geometry) <= plan.elastic_zone_radius
+    return np.flatnonzero(near).astype(np.int64)

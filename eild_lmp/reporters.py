@@ -297,3 +297,69 @@ class StabilityGuard:
                 f"{self.dt_critical:.4g} s (dt/dt_crit = {self.dt / self.dt_critical:.3g})"
             )
             eng.request_abort(self.failure)
+
+
+class ElasticZoneMonitor:
+    """Would-be breaks of the bonds kept elastic near the loaders (``loader_contact = "elastic_zone"``).
+
+    Those bonds carry strengths no force reaches in the deck; this reporter
+    probes them every ``every`` steps and records, once per bond, the first
+    probe at which their true strengths would have been exceeded: tension when
+    ``Fn > Fn_max``, shear when ``|Fs| > Fs_max - Fn tan(phi)`` (Fn tension
+    positive, as JCFpm's Mohr-Coulomb). Nothing of it reaches the break log,
+    the load counts or the AE analysis.
+
+    Parameters
+    ----------
+    bond_ids
+        Sorted ids of the elastic-zone bonds.
+    fn_max, fs_max
+        True strengths of every bond [N] (indexed by bond id).
+    tan_phi
+        Friction coefficient of the bonds.
+    every
+        Probe interval [steps].
+    """
+
+    def __init__(self, bond_ids: np.ndarray, fn_max: np.ndarray, fs_max: np.ndarray, tan_phi: float, every: int):
+        self.bond_ids = np.asarray(bond_ids, np.int64)
+        self.fn_max, self.fs_max, self.tan_phi = fn_max, fs_max, float(tan_phi)
+        self.every = every
+        self.records: dict[int, tuple[int, int, float, float]] = {}  # bond: step, mode (1, 2), fn, fs
+        self._open = np.ones(len(self.bond_ids), bool)
+
+    def watch(self, eng: Engine, step: int) -> np.ndarray:
+        return self.bond_ids[self._open] if self._open.any() else self.bond_ids[:0]
+
+    def on_states(self, eng: Engine, step: int, states) -> None:
+        pos = np.searchsorted(self.bond_ids, states.bond_id)
+        pos = np.clip(pos, 0, max(len(self.bond_ids) - 1, 0))
+        mine = (self.bond_ids[pos] == states.bond_id) if len(self.bond_ids) else np.zeros(len(states), bool)
+        if not mine.any():
+            return
+        b, fn, fs, pos = states.bond_id[mine], states.fn[mine], states.fs[mine], pos[mine]
+        tensile = fn > self.fn_max[b]
+        shear = fs > self.fs_max[b] - fn * self.tan_phi
+        for k in np.flatnonzero((tensile | shear) & self._open[pos]):
+            self.records[int(b[k])] = (step, 1 if tensile[k] else 2, float(fn[k]), float(fs[k]))
+            self._open[pos[k]] = False
+
+    def gathered(self, eng: Engine) -> dict | None:
+        """All ranks' records on rank 0 (None elsewhere); the earliest per bond."""
+        parts = eng.comm.gather(self.records, root=0)
+        if eng.rank != 0:
+            return None
+        out: dict[int, tuple] = {}
+        for part in parts:
+            for bond, rec in part.items():
+                if bond not in out or rec[0] < out[bond][0]:
+                    out[bond] = rec
+        return dict(sorted(out.items()))
+
+    def checkpoint(self, eng: Engine):
+        return self.gathered(eng)
+
+    def restore(self, eng: Engine, state) -> None:
+        # rank 0 keeps every record; every rank stops watching the bonds that already exceeded
+        self.records = dict(state) if eng.rank == 0 else {}
+        self._open = ~np.isin(self.bond_ids, np.fromiter(state, np.int64, len(state)))

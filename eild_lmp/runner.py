@@ -21,11 +21,11 @@ from . import lammps_runtime as rt
 from .deck import TRAJ_COLUMNS, DeckFiles, final_frame_command, write_deck
 from .engine import Engine
 from .errors import EildError, InputError, RunFailedError
-from .plan import RunPlan, make_plan
+from .plan import RunPlan, elastic_zone_bonds, make_plan
 from .ae.online import OnlineAE
 from .ae.online_plugin import PluginOnlineAE
 from .ae.recorder import AERecorder
-from .reporters import BpmBreakState, BreakLog, Progress, StabilityGuard, StopRule
+from .reporters import BpmBreakState, BreakLog, ElasticZoneMonitor, Progress, StabilityGuard, StopRule
 from .rundir import (
     RunDirectory,
     clear_for_writing,
@@ -38,6 +38,7 @@ from .rundir import (
 from .scene import Scene
 from .specimen import Specimen, build_specimen
 from .summary import break_results, cumulative_modes, load_results
+from .validity import ValidityCriteria, flexural_validity, format_validity
 
 
 def _collective(fn, comm):
@@ -278,7 +279,12 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     stop = StopRule(plan)
     show = scene.output.progress if progress is None else progress
     bar = Progress(plan.record_every, plan.max_steps, enabled=show)
-    eng.attach(*(r for r in (breaks, classifier, recorder, online, stop, guard, bar) if r is not None))
+    zone = elastic_zone_bonds(specimen, plan)
+    monitor = None
+    if len(zone):
+        b = specimen.bonds
+        monitor = ElasticZoneMonitor(zone, b.fn_max, b.fs_max, plan.tan_phi, plan.record_every)
+    eng.attach(*(r for r in (breaks, classifier, recorder, online, stop, guard, bar, monitor) if r is not None))
     if resume:
         eng.restore(resume["states"])
     if scene.output.dump_every:
@@ -316,6 +322,7 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     modes = classifier.gathered(eng) if classifier is not None else breaks.law_states()
     ae_nearby = recorder.gathered_nearby(eng) if recorder is not None else None
     ae_online = online.write(eng) if online is not None else None
+    zone_records = monitor.gathered(eng) if monitor is not None else None
     lammps_version = str(eng.lmp.version())
     eng.close()
     import resource
@@ -325,6 +332,9 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     summary = None
     if rank == 0:
         summary = _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, size)
+        if monitor is not None:
+            summary["elastic_zone"] = _write_elastic_zone(rd, specimen, plan, zone, zone_records,
+                                                          summary.get("step_at_peak"))
         if ae_nearby is not None:
             summary["ae_recording"] = recorder.write(rd.ae, ae_nearby, vp=plan.vp, dt=plan.dt)
         if ae_online is not None:
@@ -366,6 +376,10 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
     write_csv(rd.load, load_csv)
     res = load_results(load_csv, plan.geometry, plan.smooth_records)
     counts = break_results(brk, res.get("step_at_peak"))
+    validity = None
+    if res.get("step_at_peak") is not None:
+        validity = flexural_validity(load_csv, brk, plan.geometry, res["step_at_peak"], plan.smooth_records,
+                                     ValidityCriteria(**scene.loading.validity.model_dump()))
     summary = {
         "status": status,
         "failure": failure,
@@ -386,6 +400,7 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
         ),
         **res,
         **counts,
+        "validity": validity,
         "mode_rule": (
             "bpm_rotational breaks on Fr/Fcr + |Fs|/Fcs >= 1; a break is 'tensile' when Fr/Fcr >= "
             "|Fs|/Fcs in the force state that broke it (evaluated at the break step)"
@@ -400,6 +415,24 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
         **_provenance(scene, specimen, plan, lammps_version, n_ranks),
     }
     return summary
+
+
+def _write_elastic_zone(rd: RunDirectory, specimen: Specimen, plan: RunPlan, zone: np.ndarray,
+                        records: dict, step_at_peak: int | None) -> dict:
+    """``loader_zone.csv`` (the would-be breaks of the elastic zone) and the summary's numbers."""
+    b = specimen.bonds
+    ids = np.fromiter(records, np.int64, len(records))
+    rows = np.array(list(records.values()), dtype=float).reshape(-1, 4)
+    cp = b.contact_points(specimen.packing.positions)[ids] if len(ids) else np.empty((0, 3))
+    write_csv(rd / "loader_zone.csv", pd.DataFrame({
+        "bond_id": ids, "step": rows[:, 0].astype(np.int64), "mode": np.where(rows[:, 1] == 1, "tensile", "shear"),
+        "fn_N": rows[:, 2], "fs_N": rows[:, 3], "x_m": cp[:, 0], "y_m": cp[:, 1], "z_m": cp[:, 2]}))
+    pre = int(np.sum(rows[:, 0] <= step_at_peak)) if step_at_peak is not None else None
+    return {"radius_mm": plan.elastic_zone_radius * 1e3, "n_bonds": int(len(zone)),
+            "n_would_break": int(len(ids)), "n_would_break_pre_peak": pre,
+            "note": "bonds kept elastic near the loaders; a would-be break is the first record at which the "
+                    "bond's true strength was exceeded (probed every record interval); none of them is in "
+                    "breaks.csv, the load counts or the AE analysis"}
 
 
 def format_summary(s: dict) -> str:
@@ -422,6 +455,12 @@ def format_summary(s: dict) -> str:
         f"  wall time     {f('wall_s', '{:.1f}', ' s')} on {s.get('n_ranks')} rank(s), "
         f"{f('us_per_particle_step', '{:.3g}')} us per particle-step",
     ]
+    if s.get("validity"):
+        lines.insert(-1, f"  validity      {format_validity(s['validity'])}")
+    z = s.get("elastic_zone")
+    if z:
+        lines.insert(-1, f"  elastic zone  {z['n_bonds']} bonds within {z['radius_mm']:.3g} mm of the loaders; "
+                         f"{z['n_would_break']} would have broken ({z['n_would_break_pre_peak']} before the peak)")
     return "\n".join(lines)
 
 

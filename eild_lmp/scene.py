@@ -200,6 +200,26 @@ class StopConfig(_Section):
     )
 
 
+class ValidityConfig(_Section):
+    """When a three-point bending run counts as a valid flexural test (eild_lmp.validity)."""
+
+    midspan_min_fraction: Annotated[float, Field(ge=0, le=1)] = Field(
+        0.8, description="least share of the post-peak breaks within H/2 of mid-span"
+    )
+    support_min_share: Annotated[float, Field(ge=0, le=2)] = Field(
+        0.8, description="least ratio of a support's reaction to half the load up to the peak (averaged)"
+    )
+    loader_zone_max_fraction: Annotated[float, Field(ge=0, le=1)] = Field(
+        0.1, description="largest share of the pre-peak breaks near a loader"
+    )
+    loader_zone_radii: PositiveFloat = Field(
+        2.0, description="'near a loader': within this many loader radii of its contact line"
+    )
+    support_from_load_fraction: Annotated[float, Field(gt=0, lt=1)] = Field(
+        0.5, description="check the support reactions from this share of the pre-peak load on"
+    )
+
+
 class LoadingConfig(_Section):
     """The test and its loaders."""
 
@@ -226,7 +246,17 @@ class LoadingConfig(_Section):
     wall_friction_deg: Annotated[float, Field(ge=0, lt=90)] = Field(
         45.0, description="loader friction angle; the contact uses min(wall, material)"
     )
+    loader_contact: Literal["none", "elastic_zone"] = Field(
+        "none",
+        description="'none': every bond may break (Yade); 'elastic_zone': bonds whose contact point lies "
+        "within elastic_zone_radii loader radii of a loader's contact line stay elastic and never break "
+        "(their would-be breaks are counted in loader_zone.csv and make no AE)",
+    )
+    elastic_zone_radii: PositiveFloat = Field(
+        1.0, description="radius of the elastic zone around each loader contact line [loader radii]"
+    )
     stop: StopConfig = StopConfig()
+    validity: ValidityConfig = ValidityConfig()
 
 
 class SolverConfig(_Section):
