@@ -42,7 +42,7 @@ def main() -> None:
         rows.append({"k": k, "ranks": ranks, "peak": s["peak_load_N"], "breaks": s["broken_total"],
                      "breaks_pk": s["broken_tensile_at_peak"] + s["broken_shear_at_peak"],
                      "events": len(ev), "events_pre": int(ev["pre_peak"].sum()),
-                     "b": ae.get("b_value", {}).get("aki", {}).get("b")})
+                     "b": ae.get("b_value", {}).get("aki_utsu", {}).get("b")})
         print(rows[-1], flush=True)
     print()
     print(table(rows, [("k", "perturbation k", "{}"), ("ranks", "ranks", "{}"), ("peak", "peak N", "{:.3f}"),

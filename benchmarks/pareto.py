@@ -40,7 +40,7 @@ def metrics(s: dict) -> dict:
     ae = json.loads((d / "ae_summary.json").read_text()) if (d / "ae_summary.json").is_file() else {}
     return {"peak": s["peak_load_N"], "defl": s["deflection_at_peak_mm"],
             "breaks_pk": s["broken_tensile_at_peak"] + s["broken_shear_at_peak"],
-            "events": ae.get("n_events"), "b": (ae.get("b_value", {}).get("aki") or {}).get("b"),
+            "events": ae.get("n_events"), "b": (ae.get("b_value", {}).get("aki_utsu") or {}).get("b"),
             "wall": s["wall_s"], "steps": s["steps"], "dt": s["dt_s"]}
 
 

@@ -1,14 +1,22 @@
-"""eild-lmp against Yade 2023.02a on the same packing, bonds, alpha_w and dt, in one session.
+"""eild-lmp against Yade 2023.02a on the same packing, bonds, alpha_w and dt, in one invocation.
 
-    python benchmarks/yade_side_by_side.py [--cases small2,small4,smallinf,paper] [--paper-steps 3000]
+    python benchmarks/yade_side_by_side.py [--cases small4,medium2,medium4,mediuminf,paper] [--paper-steps 3000]
+        [--yade-threads 2] [--ranks 2] [--out DIR] [--reuse-yade] [--set section.key=value ...]
 
 Needs `yade` (Debian: apt-get install yade) and ../shared/reference/yade/ beside the project.
-Yade runs the reference script (`scripts/run_3pb.py`, -j2: 2 OpenMP threads); eild-lmp runs
-`inputs/yade_small/yade_small_shape*.toml` and `inputs/yade_paper/yade_paper_shape4.toml`
-(jcfpm, Yade's facet loaders, the same fixed dt) on 2 MPI ranks. The small beams run to the end
-of the test; the paper-size beam runs --paper-steps loading steps in both (the full test takes
-Yade about 45 minutes: its full-run numbers come from the shared reference). Prints wall times,
-the speed-up and the agreement of peak load, deflection at peak, breaks and AE events.
+Yade runs the reference harness (`scripts/run_3pb.py`); eild-lmp runs the same packing and alpha_w
+files with jcfpm, Yade's facet loaders and the same fixed dt (the Yade-faithful mode).
+
+* small{2,4,inf}: the shared small beam (260 spheres);
+* medium{2,4,inf}: a 40 x 120 x 20 mm beam built with the shared harness (`make_packing.py`,
+  spheresInCell 4000, seed 7; `generate_alpha.py`, seed 12345) into OUT/medium/ on first use;
+* paper: the shared paper-size beam, shape 4, truncated to --paper-steps loading steps in both.
+
+Prints per case the wall and loading-loop times of both and their ratios (the figure of merit:
+the machine's speed drifts, the ratio measured in one run does not), and the agreement of peak
+load, deflection at peak, breaks and AE events. `--set` changes a key of eild-lmp's scenes
+(e.g. `--set loading.loader_contacts=facets`) to measure what a setting does to the agreement;
+`--reuse-yade` keeps Yade runs already in OUT (same inputs) instead of running them again.
 """
 
 from __future__ import annotations
@@ -19,36 +27,67 @@ import shutil
 import subprocess
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 from _common import BIN, ROOT, scene_variant, table
 
 REF = ROOT.parent / "shared" / "reference" / "yade"
-CASES = {
-    "small2": ("small/beam_20x60x10.txt", "small/alpha_20x60x10_shape2.txt", "yade_small/yade_small_shape2.toml"),
-    "small4": ("small/beam_20x60x10.txt", "small/alpha_20x60x10_shape4.txt", "yade_small/yade_small_shape4.toml"),
-    "smallinf": ("small/beam_20x60x10.txt", "small/alpha_20x60x10_shapeinf.txt",
-                 "yade_small/yade_small_shapeinf.toml"),
-    "paper": ("paper_size/beam_80x240x40.txt", "paper_size/alpha_80x240x40_shape4.txt",
-              "yade_paper/yade_paper_shape4.toml"),
-}
+SMALL = "yade_small/yade_small_shape4.toml"
+MEDIUM = {"mm": (40, 120, 20), "cell": 4000, "seed": 7}
 
 
-def run_yade(packing: Path, alpha: Path, out: Path, max_iter: int | None, threads: int) -> dict:
-    cmd = ["yade", f"-j{threads}", "-x", "-n", str(REF / "scripts" / "run_3pb.py"), "--packing", str(packing),
-           "--alpha", str(alpha), "--out", str(out)]
-    if max_iter:
-        cmd += ["--max-iter", str(max_iter)]
-    t0 = time.perf_counter()
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    if p.returncode != 0 or not (out / "run_info.json").is_file():
-        raise RuntimeError(f"yade failed:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
+def _small(shape):
+    return REF / "small/beam_20x60x10.txt", REF / f"small/alpha_20x60x10_shape{shape}.txt", (20, 60, 10)
+
+
+def medium_inputs(out: Path, shape: str) -> tuple[Path, Path, tuple]:
+    """The medium beam and its alpha_w file, built with the shared harness on first use."""
+    d = out / "medium"
+    d.mkdir(parents=True, exist_ok=True)
+    x, y, z = MEDIUM["mm"]
+    pack = d / f"beam_{x}x{y}x{z}_seed{MEDIUM['seed']}.txt"
+    if not pack.is_file():
+        subprocess.run(["yade", "-x", "-n", str(REF / "scripts" / "make_packing.py"), str(x), str(y), str(z),
+                        str(MEDIUM["cell"]), str(MEDIUM["seed"]), str(pack)], check=True, capture_output=True)
+    alpha = d / f"alpha_shape{shape}.txt"
+    if not alpha.is_file():
+        subprocess.run(["python3", str(REF / "scripts" / "generate_alpha.py"), str(pack), shape, "12345", str(alpha)],
+                       check=True, capture_output=True)
+    return pack, alpha, (x, y, z)
+
+
+def case_inputs(name: str, out: Path):
+    if name.startswith("small"):
+        return _small(name[5:])
+    if name.startswith("medium"):
+        return medium_inputs(out, name[6:])
+    if name == "paper":
+        return REF / "paper_size/beam_80x240x40.txt", REF / "paper_size/alpha_80x240x40_shape4.txt", (80, 240, 40)
+    raise SystemExit(f"unknown case {name!r}")
+
+
+def run_yade(packing: Path, alpha: Path, out: Path, max_iter: int | None, threads: int, reuse: bool) -> dict:
+    marker = out / "inputs.json"
+    want = {"packing": str(packing), "alpha": str(alpha), "max_iter": max_iter, "threads": threads}
+    if not (reuse and marker.is_file() and json.loads(marker.read_text()) == want and (out / "summary.json").is_file()):
+        shutil.rmtree(out, ignore_errors=True)
+        cmd = ["yade", f"-j{threads}", "-x", "-n", str(REF / "scripts" / "run_3pb.py"), "--packing", str(packing),
+               "--alpha", str(alpha), "--out", str(out)]
+        if max_iter:
+            cmd += ["--max-iter", str(max_iter)]
+        t0 = time.perf_counter()
+        p = subprocess.run(cmd, capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+        if p.returncode != 0 or not (out / "run_info.json").is_file():
+            raise RuntimeError(f"yade failed:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}")
+        marker.write_text(json.dumps({**want, "wall": wall}))
+    wall = json.loads(marker.read_text())["wall"]
     info = json.loads((out / "run_info.json").read_text())
-    summ = json.loads((out / "summary.json").read_text()) if (out / "summary.json").is_file() else {}
-    return {"wall": wall, "loop": info.get("wall_loading_s"), "iters": summ.get("iterations") or info.get("iterations"),
+    summ = json.loads((out / "summary.json").read_text())
+    return {"wall": wall, "loop": info.get("wall_loading_s"), "iters": summ.get("iterations"),
             "peak": summ.get("peak_load_N"), "defl": summ.get("defl_at_peak_mm"),
-            "breaks": (summ.get("n_tens_end") or 0) + (summ.get("n_shear_end") or 0) if summ else None,
+            "breaks": (summ.get("n_tens_end") or 0) + (summ.get("n_shear_end") or 0),
             "events": summ.get("n_ae_events")}
 
 
@@ -67,38 +106,64 @@ def run_ours(scene: Path, out: Path, ranks: int) -> dict:
             "defl": s["deflection_at_peak_mm"], "breaks": s["broken_total"], "events": ae.get("n_events")}
 
 
+def _setting(text: str) -> tuple[str, str, object]:
+    key, _, value = text.partition("=")
+    section, _, name = key.rpartition(".")
+    if not section or not name:
+        raise SystemExit(f"--set wants section.key=value, got {text!r}")
+    return section, name, tomllib.loads(f"v = {value}")["v"] if value[:1] in '"[0123456789-tf' else value
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cases", default="small2,small4,smallinf,paper")
+    ap.add_argument("--cases", default="small4,medium2,medium4,mediuminf,paper")
     ap.add_argument("--paper-steps", type=int, default=3000)
-    ap.add_argument("--threads", type=int, default=2, help="Yade OpenMP threads (-jN)")
+    ap.add_argument("--yade-threads", type=int, default=2, help="Yade OpenMP threads (-jN)")
     ap.add_argument("--ranks", type=int, default=2, help="eild-lmp MPI ranks")
+    ap.add_argument("--out", default=None, help="keep the runs here (default: a temporary directory)")
+    ap.add_argument("--reuse-yade", action="store_true", help="reuse Yade runs already in --out")
+    ap.add_argument("--set", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                    help="change a key of eild-lmp's scenes (repeatable)")
     args = ap.parse_args()
     if not shutil.which("yade"):
         raise SystemExit("yade not found: apt-get install yade")
     if not REF.is_dir():
         raise SystemExit(f"{REF} not found")
-    tmp = Path(tempfile.mkdtemp(prefix="eild_yade_"))
+    out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="eild_yade_"))
+    out.mkdir(parents=True, exist_ok=True)
+    updates: dict = {}
+    for s in args.set:
+        section, name, value = _setting(s)
+        node = updates
+        for part in section.split("."):
+            node = node.setdefault(part, {})
+        node[name] = value
     rows = []
     for name in args.cases.split(","):
-        pack, alpha, scene = CASES[name]
-        scene = ROOT / "inputs" / scene
+        pack, alpha, (x, y, z) = case_inputs(name, out)
         limit = args.paper_steps if name == "paper" else None
+        scene_up = {"specimen": {"packing_file": str(pack), "height_mm": x, "length_mm": y, "depth_mm": z},
+                    "heterogeneity": {"alpha_file": str(alpha)}, "ae": {"mode": "online"}}
         if limit:
-            scene = scene_variant(scene, {"solver": {"max_steps": limit}, "loading": {"stop": {"post_steps": 0}}},
-                                  tmp, f"{name}_truncated")
-        y = run_yade(REF / pack, REF / alpha, tmp / f"yade_{name}", limit, args.threads)
-        o = run_ours(scene, tmp / f"ours_{name}", args.ranks)
-        for who, r in (("Yade", y), ("eild-lmp", o)):
+            scene_up.update({"solver": {"max_steps": limit}, "loading": {"stop": {"post_steps": 0}}})
+        for section, values in updates.items():
+            scene_up.setdefault(section, {}).update(values)
+        scene = scene_variant(ROOT / "inputs" / SMALL, scene_up, out, f"side_by_side_{name}")
+        y_ = run_yade(pack, alpha, out / f"yade_{name}", limit, args.yade_threads, args.reuse_yade)
+        o = run_ours(scene, out / f"ours_{name}", args.ranks)
+        for who, r in (("Yade", y_), ("eild-lmp", o)):
             rows.append({"case": name, "who": who, **r})
             print(rows[-1], flush=True)
-        rows.append({"case": name, "who": "ratio Yade/ours", "wall": y["wall"] / o["wall"],
-                     "loop": (y["loop"] or float("nan")) / o["loop"]})
+        rows.append({"case": name, "who": "Yade / eild-lmp", "wall": y_["wall"] / o["wall"],
+                     "loop": (y_["loop"] or float("nan")) / o["loop"],
+                     "peak": 100 * (o["peak"] / y_["peak"] - 1), "defl": 100 * (o["defl"] / y_["defl"] - 1)})
         print(rows[-1], flush=True)
     print()
+    print(f"Yade -j{args.yade_threads}, eild-lmp {args.ranks} rank(s); settings: {args.set or 'the scene defaults'}; "
+          "last row per case: time ratios and eild-lmp's difference to Yade in per cent")
     print(table(rows, [("case", "case", "{}"), ("who", "", "{}"), ("iters", "steps", "{}"),
                        ("wall", "wall s (ratio)", "{:.2f}"), ("loop", "loading loop s (ratio)", "{:.2f}"),
-                       ("peak", "peak N", "{:.1f}"), ("defl", "defl at peak mm", "{:.4f}"),
+                       ("peak", "peak N (%)", "{:.1f}"), ("defl", "defl at peak mm (%)", "{:.4f}"),
                        ("breaks", "breaks", "{}"), ("events", "AE events", "{}")]))
 
 

@@ -29,7 +29,7 @@ def _finish_run(summary: dict, run_dir, last_line: str) -> None:
 
 
 def _print_ae(s: dict) -> None:
-    b = s.get("b_value", {}).get("aki", {})
+    b = s.get("b_value", {}).get("aki_utsu", {})
     print(f"  AE events     {s['n_events']} ({s['n_events_started']} started) from {s['n_breaks']} breaks, "
           f"lambda {s['lambda']}, {'clustered' if s['clustered'] else 'not clustered'}, magnitudes {s['magnitude_log']}")
     if s["n_events"]:
@@ -62,12 +62,12 @@ def _cmd_study(args) -> int:
     from . import lammps_runtime as rt
     from .study import Study, run_study
 
-    study = Study(args.study_file, scale=args.scale)
+    study = Study(args.study_file, scale=args.scale, replicates=args.replicates, ranks_per_case=args.ranks_per_case)
     res = run_study(study, args.out, progress=not args.no_progress, retry_failed=args.retry_failed,
                     report=not args.no_report)
     if rt.rank() == 0:
-        for label, st in res["cases"].items():
-            print(f"  shape {label:>4s}: {st}")
+        for key, st in res["cases"].items():
+            print(f"  {key:>22s}: {st}")
         if res["report"]:
             print(f"  report {res['report']}")
     return 0 if all(v == "completed" for v in res["cases"].values()) else 1
@@ -76,7 +76,7 @@ def _cmd_study(args) -> int:
 def _cmd_report(args) -> int:
     from .report import write_report
 
-    print(write_report(args.study_dir))
+    print(write_report(args.study_dir, yade_reference=args.yade_reference))
     return 0
 
 
@@ -221,6 +221,10 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--out", required=True, help="study directory (reused: finished cases are not rerun)")
     st.add_argument("--scale", type=float, default=None,
                     help="scale the specimen's dimensions by this factor in (0, 1] for a quick look")
+    st.add_argument("--replicates", type=int, default=None, metavar="N",
+                    help="specimens per shape, each with its own packing and alpha_w seeds (default: the study file's)")
+    st.add_argument("--ranks-per-case", type=int, default=None, metavar="K",
+                    help="MPI ranks of each case; under mpirun -np N, N/K cases run at once (default: the study file's)")
     st.add_argument("--retry-failed", action="store_true", help="run again the cases that failed earlier")
     st.add_argument("--no-report", action="store_true", help="run the cases only")
     st.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -228,6 +232,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     rep = sub.add_parser("report", help="(re)write the report and figures of a study directory")
     rep.add_argument("study_dir", help="study directory written by `eild-lmp study`")
+    rep.add_argument("--yade-reference", default=None, metavar="DIR",
+                     help="folder of Yade run_3pb.py runs to show beside ours (default: the study file's)")
     rep.set_defaults(func=_cmd_report)
 
     pv = sub.add_parser("paraview", help="ParaView files (.vtu + .pvd) of a run: particles, broken bonds, AE events")

@@ -149,13 +149,16 @@ class Engine:
         LAMMPS log file path, or None.
     variables
         Extra ``-var`` overrides.
+    comm
+        The mpi4py communicator LAMMPS runs on (default ``MPI.COMM_WORLD``; a study
+        running several cases at once gives each its part of the world).
     """
 
     def __init__(self, specimen: Specimen, plan: RunPlan, setup_file, outdir, log=None, variables=None,
-                 own_stop_rule: bool = True):
+                 own_stop_rule: bool = True, comm=None):
         self.specimen = specimen
         self.plan = plan
-        self.comm = rt.comm()
+        self.comm = comm if comm is not None else rt.comm()
         self.rank = self.comm.Get_rank()
         self.size = self.comm.Get_size()
         self.reporters: list = []
@@ -167,7 +170,7 @@ class Engine:
         args = ["-var", "deckdir", deckdir, "-var", "outdir", str(outdir)]
         for k, v in (variables or {}).items():
             args += ["-var", k, str(v)]
-        self.lmp = rt.new_lammps(log=log, args=args)
+        self.lmp = rt.new_lammps(log=log, args=args, world=self.comm)
         try:
             self.lmp.file(str(setup_file))
         except Exception as err:  # the lammps module raises a bare Exception

@@ -41,7 +41,7 @@ def magnitude_distribution(events: pd.DataFrame, summary: dict, ax=None):
     ms = np.sort(m)
     cum = len(ms) - np.arange(len(ms))
     ax.step(ms, cum, where="post", color="k", label="N(>= M)")
-    bv = summary.get("b_value", {}).get("aki", {})
+    bv = summary.get("b_value", {}).get("aki_utsu", {})
     if bv and np.isfinite(bv.get("b", np.nan)):
         mc, b, n = bv["mc"], bv["b"], bv["n"]
         grid = np.linspace(mc, ms.max(), 50)

@@ -1,38 +1,27 @@
-"""The study report: the paper's figures, its claims against our numbers, run times.
+"""The study report: the paper's claims over seed replicates, the cases and their validity, the figures.
 
 ``write_report(STUDY_DIR)`` reads the completed cases of a study directory
-(:func:`eild_lmp.results.load_study`), draws figures 3-13 into
-``STUDY_DIR/figures/``, and writes ``report.md`` and ``report.html``. The
-claims table is computed by :func:`claims`, a pure function of the cases:
-each row gives the paper's value, ours, the criterion used and the verdict.
-The verdict is a measurement: where ours differs, the table says so.
+(:func:`eild_lmp.results.load_study`), evaluates the pre-registered claims
+(:func:`eild_lmp.claims.evaluate_claims`, the claim file the study names)
+over the valid cases and over all of them, writes ``claims.json``, draws
+figures 3-13 of one replicate and the claims figure into ``figures/``, and
+writes ``report.md`` and ``report.html``. Every invalid case is flagged in
+red with its reasons; the claims use the valid ones and say how many were
+left out.
 """
 
 from __future__ import annotations
 
 import json
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError
-from .results import RunResults, load_study
+from .results import StudyResults, load_study
 
-#: the Yade reference of the paper-size beam, read (never copied) when ../shared is present
-YADE_PAPER_SIZE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "yade" / "paper_size" / "runs"
-
-
-@dataclass
-class Claim:
-    """One row of the claims table."""
-
-    claim: str
-    paper: str
-    ours: str
-    criterion: str
-    verdict: str  # "holds", "differs", "n/a"
+RED = '<span style="color:#c00"><b>{}</b></span>'
 
 
 def _fmt(x, f="{:.3g}") -> str:
@@ -41,129 +30,8 @@ def _fmt(x, f="{:.3g}") -> str:
     return f.format(x)
 
 
-def _per_shape(cases, fn, f="{:.3g}") -> str:
-    return ", ".join(f"{k}: {_fmt(fn(r), f)}" for k, r in cases.items())
-
-
-def _verdict(ok) -> str:
-    return "n/a" if ok is None else ("holds" if ok else "differs")
-
-
-def _ae(r: RunResults, key, default=None):
-    return (r.ae_summary or {}).get(key, default)
-
-
-def _b_value(r: RunResults):
-    return ((r.ae_summary or {}).get("b_value", {}).get("aki", {}) or {}).get("b")
-
-
-def _on_plane_share(r: RunResults, min_breaks: int) -> float | None:
-    from .study_figures import rupture_plane
-
-    if r.events is None:
-        return None
-    big = r.events[r.events["n_breaks"] >= min_breaks]
-    band = rupture_plane(r)
-    if not len(big) or band is None:
-        return None
-    # the band is widened by one mean particle diameter: an event's centroid can sit at a bond's edge
-    d = 2 * float(r.particles["r_m"].mean())
-    x = big["x_m"].to_numpy()
-    return float(np.mean((x >= band[0] - d) & (x <= band[1] + d)))
-
-
-def claims(cases: dict[str, RunResults], figure_shape: str = "4", min_breaks: int = 10) -> list[Claim]:
-    """The paper's claims, our values and whether they hold.
-
-    Parameters
-    ----------
-    cases
-        ``{shape label: RunResults}`` of a study, increasing shape (``"inf"`` last).
-    figure_shape
-        The shape the paper quotes single values for (4).
-    min_breaks
-        Breaks that make an event a rupture event.
-    """
-    out: list[Claim] = []
-    within = lambda v, lo, hi: None if v is None else bool(lo <= v <= hi)  # noqa: E731
-
-    d = {k: r.summary.get("deflection_at_peak_mm") for k, r in cases.items()}
-    out.append(Claim("Peak load at 0.15-0.2 mm deflection", "0.15-0.2 mm", _per_shape(cases, lambda r: r.summary.get("deflection_at_peak_mm"), "{:.3f}") + " mm",
-                     "every shape in [0.15, 0.20] mm", _verdict(all(within(v, 0.15, 0.20) for v in d.values()))))
-
-    st = {k: r.summary.get("tensile_strength_MPa") for k, r in cases.items()}
-    out.append(Claim("Tensile strength 7-8 MPa for all shapes", "7-8 MPa",
-                     _per_shape(cases, lambda r: r.summary.get("tensile_strength_MPa"), "{:.2f}") + " MPa",
-                     "every shape in [7, 8] MPa (3PS/2BH^2 of the raw peak)",
-                     _verdict(all(within(v, 7.0, 8.0) for v in st.values()))))
-
-    k_load = {k: r.initial_stiffness_N_mm() for k, r in cases.items()}
-    ok = None
-    if "2" in k_load and len(k_load) > 1:
-        ok = all(k_load["2"] < v for k, v in k_load.items() if k != "2")
-    out.append(Claim("Lower stiffness for shape 2", "shape 2 softest",
-                     ", ".join(f"{k}: {v / 1e3:.1f}" for k, v in k_load.items()) + " kN/mm",
-                     "slope of load-deflection between 20 and 60 % of the peak is lowest for shape 2",
-                     _verdict(ok)))
-
-    f = cases.get(figure_shape)
-    mm = _ae(f, "magnitude_mean") if f else None
-    out.append(Claim(f"Mean AE magnitude (shape {figure_shape})", "-12", _fmt(mm, "{:.2f}"), "within +-0.5",
-                     _verdict(None if mm is None else abs(mm + 12.0) <= 0.5)))
-    mx = _ae(f, "magnitude_max") if f else None
-    out.append(Claim(f"Maximum AE magnitude (shape {figure_shape})", "-6.8", _fmt(mx, "{:.2f}"), "within +-0.5",
-                     _verdict(None if mx is None else abs(mx + 6.8) <= 0.5)))
-    b = _b_value(f) if f else None
-    out.append(Claim(f"b-value (shape {figure_shape})", "0.84",
-                     _fmt(b, "{:.2f}") + " (Aki, Mc by maximum curvature)", "within +-0.1",
-                     _verdict(None if b is None else abs(b - 0.84) <= 0.1)))
-
-    fr = {k: (_ae(r, "frac_90_95"), _ae(r, "frac_95_100"), _ae(r, "n_at_90_100")) for k, r in cases.items()}
-    ok = [within(a, 0.30, 0.40) and within(c, 0.60, 0.70) for a, c, _ in fr.values() if a is not None]
-    out.append(Claim("Of the AE at 90-100 % of the peak load: 30-40 % at 90-95 %, 60-70 % at 95-100 %",
-                     "30-40 % / 60-70 %",
-                     ", ".join(f"{k}: {_fmt(a and 100 * a, '{:.0f}')} / {_fmt(c and 100 * c, '{:.0f}')} % (n {n})"
-                               for k, (a, c, n) in fr.items()),
-                     "every shape with events in both ranges (pre-peak events, raw load)",
-                     _verdict(all(ok) if ok else None)))
-
-    n_ev = [len(r.events) if r.events is not None else None for r in cases.values()]
-    ok = None if None in n_ev or len(n_ev) < 2 else all(a > b for a, b in zip(n_ev, n_ev[1:]))
-    out.append(Claim("AE count falls as the shape parameter grows", "decreasing",
-                     ", ".join(f"{k}: {n}" for k, n in zip(cases, n_ev)), "strictly decreasing with the shape",
-                     _verdict(ok)))
-
-    ipz = {k: _ae(r, "ipz_width_mm") for k, r in cases.items()}
-    out.append(Claim("IPZ width 30-40 mm for shape 2", "30-40 mm", _fmt(ipz.get("2"), "{:.1f}") + " mm",
-                     "in [30, 40] mm (90 % of the pre-peak events at >= 95 % of the peak)",
-                     _verdict(within(ipz.get("2"), 30, 40))))
-    out.append(Claim("IPZ width <= 5 mm for shape inf", "<= 5 mm", _fmt(ipz.get("inf"), "{:.1f}") + " mm",
-                     "<= 5 mm", _verdict(None if ipz.get("inf") is None else ipz["inf"] <= 5.0)))
-
-    share = {k: _on_plane_share(r, min_breaks) for k, r in cases.items()}
-    vals = [v for v in share.values() if v is not None]
-    out.append(Claim(f"Events with >= {min_breaks} breaks lie on the rupture plane", "on the plane",
-                     ", ".join(f"{k}: {_fmt(v and 100 * v, '{:.0f}')} %" for k, v in share.items()),
-                     "share inside the band of 90 % of the post-peak breaks (+- one diameter) >= 80 % for every shape with such events",
-                     _verdict(all(v >= 0.8 for v in vals) if vals else None)))
-
-    r2 = {k: (_ae(r, "rupture", {}) or {}).get("r2") for k, r in cases.items()}
-    vals = [v for k, v in r2.items() if v is not None and _ae(cases[k], "n_rupture_events", 0) >= 3]
-    out.append(Claim("Their magnitude is linear in log(breaks)", "linear",
-                     ", ".join(f"{k}: r2 {_fmt(v, '{:.2f}')}" for k, v in r2.items()),
-                     "r2 >= 0.8 for every shape with >= 3 such events", _verdict(all(v >= 0.8 for v in vals) if vals else None)))
-
-    paper_counts = {"2": 19, "4": 12, "6": 5}
-    ours = {k: _ae(cases[k], "n_rupture_events") for k in paper_counts if k in cases}
-    ok = None
-    if len(ours) == 3 and None not in ours.values():
-        o = [ours[k] for k in ("2", "4", "6")]
-        ok = o[0] > o[1] > o[2] and all(
-            paper_counts[k] / 1.5 <= ours[k] <= paper_counts[k] * 1.5 for k in paper_counts)
-    out.append(Claim(f"19 / 12 / 5 events with >= {min_breaks} breaks, shapes 2 / 4 / 6", "19 / 12 / 5",
-                     " / ".join(str(ours.get(k, "-")) for k in ("2", "4", "6")),
-                     "same decreasing order and each within a factor 1.5", _verdict(ok)))
-    return out
+def _verdict(v) -> str:
+    return {True: "holds", False: RED.format("does not hold"), None: "undetermined"}[v]
 
 
 def _md_table(header: list[str], rows: list[list[str]]) -> str:
@@ -173,30 +41,102 @@ def _md_table(header: list[str], rows: list[list[str]]) -> str:
     return "\n".join(lines)
 
 
-def _yade_reference() -> str:
-    if not YADE_PAPER_SIZE.is_dir():
-        return ""
+def _paper(entry) -> str:
+    if entry.get("paper_text"):
+        return entry["paper_text"]
+    p = entry["paper"]
+    if isinstance(p, dict):
+        return " / ".join(f"{k}: {v:g}" for k, v in p.items())
+    if isinstance(p, list):
+        return f"{p[0]:g}-{p[1]:g}"
+    if p is None:
+        return {">": "> 0", "<": "< 0"}.get(entry.get("direction"), "direction")
+    return str(p)
+
+
+def _interval(st, f="{:.3g}") -> str:
+    if not st or st["mean"] is None:
+        return "-"
+    text = _fmt(st["mean"], f)
+    if st.get("pi95") and st.get("ci95"):
+        text += f" (CI {_fmt(st['ci95'][0], f)}-{_fmt(st['ci95'][1], f)}; PI {_fmt(st['pi95'][0], f)}-{_fmt(st['pi95'][1], f)})"
+    return text + f" n={st['n']}"
+
+
+def _ours(entry) -> str:
+    if entry.get("pairs"):
+        return "; ".join(f"{k}: {_interval(v)}" for k, v in entry["pairs"].items())
+    return "; ".join(f"{k}: {_interval(v)}" for k, v in entry["per_shape"].items())
+
+
+def _case_rows(st: StudyResults) -> list[list[str]]:
+    from . import metrics
+
     rows = []
-    for d in sorted(YADE_PAPER_SIZE.iterdir()):
+    for key, status in st.statuses.items():
+        rep, shape = key.split("/")
+        r = st.cases.get((int(rep[3:]), shape[len("shape_"):]))
+        if r is None:
+            rows.append([key, RED.format(status), "-", "-", "-", "-", "-", "-", "-", "-"])
+            continue
+        s = r.summary
+        v = s.get("validity") or {}
+        valid = "valid" if v.get("valid") else RED.format("INVALID") + ": " + "; ".join(v.get("reasons", ["-"]))
+        z = s.get("elastic_zone")
+        rows.append([
+            key, valid, _fmt(s["peak_load_N"], "{:.0f}"), _fmt(s["deflection_at_peak_mm"], "{:.3f}"),
+            _fmt(s["tensile_strength_MPa"], "{:.2f}"), f"{s['broken_tensile']}/{s['broken_shear']}"
+            + (f" (+{z['n_would_break']} held)" if z else ""),
+            str(len(r.events)) if r.events is not None else "-",
+            _fmt(metrics.ipz_width_mm(r), "{:.1f}"),
+            f"{_fmt(v.get('midspan_break_fraction'), '{:.2f}')} / {_fmt(v.get('support_reaction_min_share'), '{:.2f}')}"
+            f" / {_fmt(v.get('loader_zone_break_fraction'), '{:.2f}')}",
+            _fmt(s.get("wall_s"), "{:.0f}"),
+        ])
+    return rows
+
+
+def _yade_reference(directory: Path | None) -> str:
+    if directory is None or not Path(directory).is_dir():
+        return ""
+    from .validity import flexural_validity
+    from .yade_runs import read_yade_3pb
+
+    rows = []
+    for d in sorted(Path(directory).iterdir()):
         p = d / "summary.json"
         if not p.is_file():
             continue
         s = json.loads(p.read_text())
+        try:
+            y = read_yade_3pb(d)
+            v = flexural_validity(y.load, y.breaks, y.geometry, y.step_at_peak, y.smooth_records)
+            valid = "valid" if v["valid"] else RED.format("INVALID") + ": " + "; ".join(v["reasons"])
+        except InputError:
+            valid = "-"
         rows.append([d.name, str(s.get("n_spheres")), _fmt(s.get("peak_load_N"), "{:.0f}"),
                      _fmt(s.get("defl_at_peak_mm"), "{:.3f}"), _fmt(s.get("tensile_strength_MPa"), "{:.2f}"),
                      str(s.get("n_ae_events")), _fmt(s.get("ae_mag_mean"), "{:.2f}"), _fmt(s.get("ae_mag_max"), "{:.2f}"),
-                     _fmt(s.get("wall_s"), "{:.0f}")])
+                     valid, _fmt(s.get("wall_s"), "{:.0f}")])
     if not rows:
         return ""
-    return ("\n## The Yade reference of the paper-size beam\n\n"
-            "Yade 2023.02a, JCFpm, its own packing (read from `../shared/reference/yade/paper_size/`; "
-            "another packing and alpha_w draw than ours, so a context, not a target):\n\n"
+    return ("\n## The Yade reference\n\n"
+            f"Yade 2023.02a, JCFpm, its own packing and alpha_w draw (read from `{directory}`): a context, "
+            "not a target. Its validity is measured by the same criteria as ours.\n\n"
             + _md_table(["run", "spheres", "peak N", "deflection at peak mm", "strength MPa", "AE events",
-                         "mean M", "max M", "wall s"], rows) + "\n")
+                         "mean M", "max M", "validity", "wall s"], rows) + "\n")
 
 
-def write_report(study_dir: str | Path) -> Path:
-    """Draw the figures and write ``report.md`` and ``report.html`` of a study directory.
+def write_report(study_dir: str | Path, yade_reference: str | Path | None = None) -> Path:
+    """Evaluate the claims, draw the figures and write ``claims.json``, ``report.md`` and ``report.html``.
+
+    Parameters
+    ----------
+    study_dir
+        A study directory with at least one completed case.
+    yade_reference
+        A folder of Yade ``run_3pb.py`` runs to show beside ours (default: the study file's
+        ``yade_reference``, if it exists).
 
     Returns
     -------
@@ -206,21 +146,39 @@ def write_report(study_dir: str | Path) -> Path:
     Raises
     ------
     InputError
-        Not a study directory or no completed case.
+        Not a study directory, no completed case, or a bad claims file.
     """
     import markdown
 
     from . import plots
     from . import study_figures as sf
+    from .claims import evaluate_claims, load_claims
+    from .rundir import write_json, write_text
 
     study_dir = Path(study_dir)
-    cases = load_study(study_dir)
-    if not cases:
+    st = load_study(study_dir)
+    if not st.cases:
         raise InputError(f"{study_dir} has no completed case to report on")
-    meta = json.loads((study_dir / "study.json").read_text())
+    meta = st.meta
+    if yade_reference is None and meta.get("yade_reference"):
+        yade_reference = meta["yade_reference"]
+    rep = st.figure_replicate()
+    cases = st.replicate(rep)
     fshape = str(meta["study"].get("figure_shape", "4"))
     if fshape not in cases:
         fshape = next(iter(cases))
+
+    entries, entries_all = [], []
+    if meta.get("claims_file"):
+        cf = load_claims(meta["claims_file"])
+        entries = evaluate_claims(cf, st.cases, cases="valid")
+        entries_all = evaluate_claims(cf, st.cases, cases="all")
+        write_json(study_dir / "claims.json", {
+            "claims_file": meta["claims_file"], "claims_version": cf.version, "registered": cf.registered,
+            "rules": "range: PI95 of one new specimen overlaps the paper's range; point: the paper's value in PI95; "
+                     "direction: CI95 of the mean (paired) statistic wholly on the stated side (eild_lmp.claims)",
+            "claims": entries, "claims_all_cases": entries_all})
+
     figdir = study_dir / "figures"
     figdir.mkdir(exist_ok=True)
     figs = {
@@ -237,60 +195,74 @@ def write_report(study_dir: str | Path) -> Path:
     for label, r in cases.items():
         figs[f"fig11-13_rupture_shape{label}.png"] = (
             f"Figs. 11-13: events with >= 10 breaks and magnitude against breaks, shape {label}", sf.rupture_events(r))
+    if entries:
+        figs["claims_intervals.png"] = ("The primary claims: our mean (dot), 95 % CI (thick) and 95 % prediction "
+                                        "interval (thin) per shape over the valid replicates; the paper's value shaded",
+                                        sf.claim_intervals([e for e in entries if e["primary"]]))
     for name, (_, fig) in figs.items():
         plots.save(fig, figdir / name)
 
     scale = meta.get("scale")
-    cl = claims(cases, figure_shape=fshape)
-    holds = sum(c.verdict == "holds" for c in cl)
-    differs = sum(c.verdict == "differs" for c in cl)
-    first = next(iter(cases.values()))
-    md = [f"# {meta['study']['name']}: the paper's shape-parameter study, measured\n",
+    n_rep = meta["study"].get("replicates", 1)
+    n_valid = sum(bool((r.summary.get("validity") or {}).get("valid")) for r in st.cases.values())
+    first = next(iter(st.cases.values()))
+    prim = [e for e in entries if e["primary"]]
+    prim_all = {e["id"]: e for e in entries_all if e["primary"]}
+    counts = {k: sum(e["holds"] is v for e in prim) for k, v in (("holds", True), ("fails", False), ("und", None))}
+    md = [f"# {meta['study']['name']}: the paper's claims, measured\n",
           meta["study"].get("description", ""), "",
-          f"Specimen: {first.summary['specimen'].get('packing_source', '')}; "
+          f"Specimen (replicate {rep}): {first.summary['specimen'].get('packing_source', '')}; "
           f"{first.summary['n_particles']} spheres, {first.summary['n_bonds']} bonds, "
           f"{first.summary['height_mm']:.1f} x {first.summary['span_mm']:.1f} (span) x {first.summary['depth_mm']:.1f} mm; "
-          f"bond law {first.summary['plan']['bond_law']}; dt {first.summary['dt_s']:.3g} s."
+          f"bond law {first.summary['plan']['bond_law']}; dt {first.summary['dt_s']:.3g} s; loader contact "
+          f"{'elastic zone of ' + _fmt(first.summary['elastic_zone']['radius_mm']) + ' mm' if first.summary.get('elastic_zone') else 'none'}."
           + (f" **Scaled by {scale:g}**: the paper's numbers are for the full specimen; on this beam the "
              "deflections, loads and IPZ widths are not comparable." if scale not in (None, 1) else ""), "",
-          f"**{holds} of {len(cl)} claims hold, {differs} differ, {len(cl) - holds - differs} cannot be evaluated.**", "",
-          "## The paper's claims against this study\n",
-          _md_table(["claim", "paper", "ours", "criterion", "verdict"],
-                    [[c.claim, c.paper, c.ours, c.criterion, f"**{c.verdict}**" if c.verdict == "differs" else c.verdict]
-                     for c in cl]), "",
-          "## Cases\n",
-          _md_table(["shape", "peak load N", "deflection at peak mm", "strength MPa", "breaks (tensile/shear)",
-                     "AE events", "mean / max M", "b (Aki)", "IPZ mm", "steps", "ranks", "wall s", "us/particle-step"],
-                    [[k, _fmt(r.summary["peak_load_N"], "{:.0f}"), _fmt(r.summary["deflection_at_peak_mm"], "{:.3f}"),
-                      _fmt(r.summary["tensile_strength_MPa"], "{:.2f}"),
-                      f"{r.summary['broken_tensile']}/{r.summary['broken_shear']}",
-                      str(len(r.events)) if r.events is not None else "-",
-                      f"{_fmt(_ae(r, 'magnitude_mean'), '{:.2f}')} / {_fmt(_ae(r, 'magnitude_max'), '{:.2f}')}",
-                      _fmt(_b_value(r), "{:.2f}"), _fmt(_ae(r, "ipz_width_mm"), "{:.1f}"), str(r.summary["steps"]),
-                      str(r.summary["n_ranks"]), _fmt(r.summary.get("wall_s"), "{:.0f}"),
-                      _fmt(r.summary.get("us_per_particle_step"), "{:.3f}")]
-                     for k, r in cases.items()]), "",
-          f"Total wall time of the cases: {sum(r.summary.get('wall_s', 0) for r in cases.values()) / 60:.1f} min "
-          "(a resumed case counts its last part only).", "",
-          _yade_reference(),
-          "## Figures\n"]
+          f"{len(st.cases)} of {len(st.statuses)} cases completed ({n_rep} replicate(s) per shape); "
+          f"**{n_valid} valid** flexural tests"
+          + ("" if n_valid == len(st.cases) else f", {RED.format(str(len(st.cases) - n_valid) + ' invalid')} "
+             "(left out of the claims below, listed in the cases table)") + ".", ""]
+    if prim:
+        md += [f"**Primary definitions, valid cases: {counts['holds']} of {len(prim)} claims hold, {counts['fails']} do "
+               f"not, {counts['und']} undetermined** (claims file version {cf.version}, registered {cf.registered}).", "",
+               "## The paper's claims (primary definitions)\n",
+               "Ours: mean over the valid replicates, its 95 % confidence interval (CI) and the 95 % prediction "
+               "interval of one new specimen (PI), n replicates; for a direction claim the paired difference "
+               "between shapes, or the metric, against the stated side. The last column evaluates every case, "
+               "valid or not.\n",
+               _md_table(["claim", "paper", "ours", "verdict", "all cases"],
+                         [[f"{e['claim']} ({e['source']})", _paper(e), _ours(e), _verdict(e["holds"]),
+                           _verdict(prim_all[e["id"]]["holds"])] for e in prim]), "",
+               "## Every definition\n",
+               "Each claim's alternatives, as pre-registered; none is preferred for passing.\n",
+               _md_table(["claim", "variant", "definition", "ours", "verdict", "all cases"],
+                         [[e["id"], ("**" + e["variant"] + "** (primary)") if e["primary"] else e["variant"],
+                           e["definition"], _ours(e), _verdict(e["holds"]), _verdict(a["holds"])]
+                          for e, a in zip(entries, entries_all)]), ""]
+    md += ["## Cases\n",
+           "Validity (docs/study.md): mid-span share of the post-peak breaks / least support reaction share before "
+           "the peak / share of pre-peak breaks near a loader. IPZ: the primary measure (trace-68, pre-peak, "
+           "loaders excluded).\n",
+           _md_table(["case", "validity", "peak load N", "deflection at peak mm", "strength MPa",
+                      "breaks (tensile/shear)", "AE events", "IPZ mm", "mid-span / support / loaders", "wall s"],
+                     _case_rows(st)), "",
+           f"Total wall time of the cases: {sum(r.summary.get('wall_s', 0) for r in st.cases.values()) / 60:.1f} min "
+           "(summed over cases that may have run at once; a resumed case counts its last part only).", "",
+           _yade_reference(Path(yade_reference) if yade_reference else None),
+           f"## Figures (replicate {rep})\n"]
     for name, (caption, _) in figs.items():
         md += [f"### {caption}\n", f"![{caption}](figures/{name})\n"]
     md += ["## How the numbers are made\n",
            "Strength `3 P S / (2 B H^2)` with the raw peak load P, span S, depth B, height H. AE events by Yade's "
-           "clustered-moment algorithm (docs/ae.md), magnitude `(2/3) ln(dE) - 3.2`; b-value by Aki's maximum "
-           "likelihood above the completeness magnitude of maximum curvature; load windows use the raw load at "
-           "an event's first break, pre-peak events only; IPZ width: the shortest interval along the beam "
-           "holding 90 % of the pre-peak events at >= 95 % of the peak load; rupture band: the shortest "
-           "interval holding 90 % of the post-peak breaks.\n"]
+           "clustered-moment algorithm (docs/ae.md), magnitude `(2/3) ln(dE) - 3.2`. The claims, their metrics and "
+           "the rules that decide them are in the claims file and `eild_lmp/claims.py`, `eild_lmp/metrics.py`; the "
+           "validity criteria in `eild_lmp/validity.py`. `claims.json` holds every number of the tables.\n"]
     text = "\n".join(md)
-    from .rundir import write_text
-
     write_text(study_dir / "report.md", text)
     body = markdown.markdown(text, extensions=["tables"])
     html = ("<!doctype html><html><head><meta charset='utf-8'><title>" + meta["study"]["name"] + " report</title>"
-            "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}"
-            "table{border-collapse:collapse;font-size:90%}td,th{border:1px solid #bbb;padding:3px 6px}"
+            "<style>body{font-family:sans-serif;max-width:1200px;margin:2em auto;padding:0 1em}"
+            "table{border-collapse:collapse;font-size:85%}td,th{border:1px solid #bbb;padding:3px 6px}"
             "img{max-width:100%}</style></head><body>" + body + "</body></html>")
     write_text(study_dir / "report.html", html)
     return study_dir / "report.html"

@@ -125,16 +125,69 @@ def load_run(path: str | Path, require_ae: bool = False) -> RunResults:
     )
 
 
-def load_study(path: str | Path) -> dict[str, RunResults]:
-    """The completed cases of a study directory, ``{shape label: RunResults}``, by increasing shape."""
+@dataclass
+class StudyResults:
+    """The completed cases of a study directory.
+
+    Attributes
+    ----------
+    path
+        The study directory.
+    meta
+        ``study.json`` (the resolved study).
+    cases
+        ``{(replicate, shape label): RunResults}`` of the completed cases.
+    statuses
+        ``{case key: status}`` of every case of the study (``"completed"``, ``"failed"``, ...).
+    """
+
+    path: Path
+    meta: dict
+    cases: dict[tuple[int, str], RunResults]
+    statuses: dict[str, str]
+
+    @property
+    def shapes(self) -> list[str]:
+        """Shape labels of the study, increasing (``"inf"`` last)."""
+        return sorted(self.meta["study"]["shapes"], key=lambda k: float("inf") if k == "inf" else float(k))
+
+    @property
+    def replicates(self) -> list[int]:
+        return sorted({r for r, _ in self.cases})
+
+    def replicate(self, r: int) -> dict[str, RunResults]:
+        """``{shape: RunResults}`` of one replicate's completed cases, by increasing shape."""
+        return {k: self.cases[(r, k)] for k in self.shapes if (r, k) in self.cases}
+
+    def by_shape(self) -> dict[str, list[RunResults]]:
+        """``{shape: [RunResults of each completed replicate]}``."""
+        return {k: [self.cases[(r, k)] for r in self.replicates if (r, k) in self.cases] for k in self.shapes}
+
+    def figure_replicate(self) -> int:
+        """The first replicate with every shape completed (else the one with most): the figures draw it."""
+        return max(self.replicates, key=lambda r: (len(self.replicate(r)), -r))
+
+
+def load_study(path: str | Path) -> StudyResults:
+    """The cases of a study directory written by ``eild-lmp study``.
+
+    Raises
+    ------
+    InputError
+        Not a study directory.
+    """
+    from .study import case_status
+
     path = Path(path)
-    meta = path / "study.json"
-    if not meta.is_file():
+    meta_p = path / "study.json"
+    if not meta_p.is_file():
         raise InputError(f"{path} is not a study directory (no study.json)")
-    cases = json.loads(meta.read_text())["cases"]
-    out = {}
-    for label in cases:
-        rd = path / "cases" / f"shape_{label}"
-        if (rd / "summary.json").is_file() and json.loads((rd / "summary.json").read_text()).get("status") == "completed":
-            out[label] = load_run(rd)
-    return dict(sorted(out.items(), key=lambda kv: kv[1].weibull_shape))
+    meta = json.loads(meta_p.read_text())
+    cases, statuses = {}, {}
+    for key in meta["cases"]:
+        rd = path / "cases" / key
+        statuses[key] = case_status(rd)
+        if statuses[key] == "completed":
+            rep, shape = key.split("/")
+            cases[(int(rep[3:]), shape[len("shape_"):])] = load_run(rd)
+    return StudyResults(path=path, meta=meta, cases=cases, statuses=statuses)

@@ -42,14 +42,25 @@ from .validity import ValidityCriteria, flexural_validity, format_validity
 
 
 def _collective(fn, comm):
-    """Run ``fn`` on rank 0 and broadcast its result; re-raise its error on every rank."""
-    result, err = None, None
+    """Run ``fn`` on rank 0 and broadcast its result; raise its error on every rank.
+
+    An eild-lmp error is raised as it is on every rank; any other exception is
+    raised on rank 0 and, as an :class:`EildError` naming it, on the others, so
+    that no rank is left waiting for a broadcast that never comes.
+    """
+    result, err, foreign = None, None, None
     if comm.Get_rank() == 0:
         try:
             result = fn()
         except EildError as e:
             err = e
-    err = comm.bcast(err, root=0)
+        except BaseException as e:  # noqa: BLE001 - re-raised below, after the other ranks know
+            foreign = e
+    err, failed = comm.bcast((err, None if foreign is None else f"{type(foreign).__name__}: {foreign}"), root=0)
+    if foreign is not None:
+        raise foreign
+    if failed is not None:
+        raise EildError(f"rank 0 failed: {failed}")
     if err is not None:
         raise err
     return comm.bcast(result, root=0)
@@ -148,6 +159,7 @@ def run_scene(
     force: bool = False,
     progress: bool | None = None,
     checkpoint_every: int | None = None,
+    comm=None,
 ) -> dict:
     """Run a scene and write its run directory.
 
@@ -163,6 +175,8 @@ def run_scene(
         Show a progress bar (default: the scene's ``[output] progress``).
     checkpoint_every
         Write a restartable checkpoint every this many steps (``eild-lmp resume``).
+    comm
+        The mpi4py communicator to run on (default ``MPI.COMM_WORLD``).
 
     Returns
     -------
@@ -178,7 +192,7 @@ def run_scene(
         with ``status = "failed"`` are kept.
     """
     t_start = time.perf_counter()
-    comm = rt.comm()
+    comm = comm if comm is not None else rt.comm()
     if checkpoint_every is not None and checkpoint_every <= 0:
         raise InputError(f"--checkpoint-every must be > 0, got {checkpoint_every}")
     rd = _collective(lambda: prepare_output(out, force), comm)
@@ -193,10 +207,12 @@ def run_scene(
         return specimen, plan, files
 
     specimen, plan, files = _collective(build, comm)
-    return _execute(scene, rd, specimen, plan, files.setup, progress, checkpoint_every, t_start, resume=None)
+    return _execute(scene, rd, specimen, plan, files.setup, progress, checkpoint_every, t_start, resume=None,
+                    comm=comm)
 
 
-def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_every: int | None = None) -> dict:
+def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_every: int | None = None,
+               comm=None) -> dict:
     """Continue a checkpointed run where its last checkpoint left it (``eild-lmp resume``).
 
     Outputs written after the checkpoint by the interrupted run (load records,
@@ -208,7 +224,7 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
     from .scene import load_scene
 
     t_start = time.perf_counter()
-    comm = rt.comm()
+    comm = comm if comm is not None else rt.comm()
     rd = RunDirectory(run_dir)
 
     def load():
@@ -240,11 +256,10 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
     scene, specimen, plan, info, state = _collective(load, comm)
     restart = rd / "checkpoint" / info["restart"]
     return _execute(scene, rd, specimen, plan, rd.deck / "resume.lmp", progress, checkpoint_every, t_start,
-                    resume={"restart": restart, "step": info["step"], "states": state["states"]})
+                    resume={"restart": restart, "step": info["step"], "states": state["states"]}, comm=comm)
 
 
-def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, t_start, resume) -> dict:
-    comm = rt.comm()
+def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, t_start, resume, comm) -> dict:
     rank, size = comm.Get_rank(), comm.Get_size()
     t_setup = time.perf_counter() - t_start
     # bpm break states (read at the break step) and AE windows need every step; above the
@@ -263,7 +278,7 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     if resume:
         variables["restart"] = resume["restart"]
         log = rd / f"log.resume.{resume['step']}.lammps"
-    eng = Engine(specimen, plan, setup_file, rd.path, log=log, variables=variables)
+    eng = Engine(specimen, plan, setup_file, rd.path, log=log, variables=variables, comm=comm)
     breaks = BreakLog()
     classifier = BpmBreakState(specimen) if plan.bond_law == "bpm_rotational" else None
     recorder = online = None

@@ -106,7 +106,7 @@ class SpecimenConfig(_Section):
                 f"radius range inverted: radius_min_mm = {self.radius_min_mm} > "
                 f"radius_max_mm = {self.radius_max_mm}"
             )
-        if self.packing_file is not None and ({"packing", "packing_fraction"} & self.model_fields_set):
+        if self.packing_file is not None and (self.packing != "dense" or self.packing_fraction != "auto"):
             raise ValueError("packing_file replaces generation: give it without packing / packing_fraction")
         dims = {"length_mm": self.length_mm, "height_mm": self.height_mm, "depth_mm": self.depth_mm}
         key = min(dims, key=dims.get)

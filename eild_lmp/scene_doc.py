@@ -20,6 +20,7 @@ SECTIONS = [
     ("heterogeneity", sc.HeterogeneityConfig),
     ("loading", sc.LoadingConfig),
     ("loading.stop", sc.StopConfig),
+    ("loading.validity", sc.ValidityConfig),
     ("solver", sc.SolverConfig),
     ("ae", sc.AEConfig),
     ("output", sc.OutputConfig),

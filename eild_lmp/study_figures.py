@@ -221,3 +221,41 @@ def rupture_events(r: RunResults, min_breaks: int = 10):
     bx.legend(fontsize=7)
     fig.tight_layout()
     return fig
+
+
+def claim_intervals(entries: list[dict], ncols: int = 4):
+    """The claims figure: per claim and shape (or shape pair), our mean, 95 % CI and PI, and the paper's value.
+
+    ``entries`` are :func:`eild_lmp.claims.evaluate_claims` entries (usually the primary ones).
+    """
+    fig, axes = _panels(len(entries), width=3.6, height=2.5, ncols=ncols)
+    for ax, e in zip(axes, entries):
+        groups = e["pairs"] or e["per_shape"]
+        labels = list(groups)
+        for k, lab in enumerate(labels):
+            st = groups[lab]
+            if st["mean"] is None:
+                continue
+            colour = {True: "tab:green", False: "tab:red", None: "0.4"}[st.get("holds")]
+            if st.get("pi95"):
+                ax.plot([k, k], st["pi95"], color=colour, lw=1.0)
+                ax.plot([k, k], st["ci95"], color=colour, lw=4.0, alpha=0.6)
+            ax.plot(k, st["mean"], "o", color=colour, ms=4)
+        p = e["paper"]
+        if e["kind"] == "range" and isinstance(p, list):
+            ax.axhspan(p[0], p[1], color="tab:orange", alpha=0.2)
+        elif e["kind"] == "point" and isinstance(p, (int, float)):
+            ax.axhline(p, color="tab:orange", lw=1.5)
+        elif e["kind"] == "point" and isinstance(p, dict):
+            for k, lab in enumerate(labels):
+                if lab in p:
+                    ax.plot([k - 0.3, k + 0.3], [p[lab]] * 2, color="tab:orange", lw=2)
+        elif e["kind"] == "direction":
+            ax.axhline(e["threshold"] if not e["pairs"] else 0.0, color="tab:orange", lw=1.5, ls="--")
+        ax.set_xticks(range(len(labels)))
+        ax.set_xticklabels(labels, fontsize=7, rotation=20 if e["pairs"] else 0)
+        ax.set_xlim(-0.6, len(labels) - 0.4)
+        ax.set_title(e["id"].replace("_", " "), fontsize=8)
+        ax.tick_params(axis="y", labelsize=7)
+    fig.tight_layout()
+    return fig

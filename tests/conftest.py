@@ -92,7 +92,8 @@ def requires_shared():
 
 @pytest.fixture(scope="session")
 def quick_study(tmp_path_factory):
-    """The paper study on the beam scaled by 0.25 (four cases of the small scene's size)."""
+    """The paper study on the beam scaled by 0.25, two replicates, two one-rank cases at a time."""
     out = tmp_path_factory.mktemp("study") / "quick"
-    proc = run_cli("study", INPUTS / "paper_study.toml", "--out", out, "--scale", "0.25", "--no-progress")
+    proc = run_cli("study", INPUTS / "paper_study.toml", "--out", out, "--scale", "0.25", "--replicates", "2",
+                   "--no-progress", ranks=2)
     return out, proc

@@ -48,7 +48,7 @@ def test_study_figures(quick_study, tmp_path):
 
 def test_trajectory(quick_study, tmp_path):
     out, _ = quick_study
-    nb, outputs = _execute("trajectory.ipynb", {"EILD_RUN": out / "cases" / "shape_4"}, tmp_path)
+    nb, outputs = _execute("trajectory.ipynb", {"EILD_RUN": out / "cases" / "rep00" / "shape_4"}, tmp_path)
     text = "".join(o.get("text", "") for o in outputs) + "".join(
         str(o.get("data", {}).get("text/plain", "")) for o in outputs)
     assert "spheres" in text and "particles.pvd" in text

@@ -27,6 +27,10 @@ def test_every_shipped_scene_is_valid():
             continue  # scenes on the shared Yade reference need ../shared beside the project
         if f.read_text().lstrip().startswith("#") and "[study]" in f.read_text():
             Study(f)  # a study file: its base scene and every case must be valid
+        elif "[[claim]]" in f.read_text():
+            from eild_lmp.claims import load_claims
+
+            load_claims(f)
         else:
             load_scene(f)
 

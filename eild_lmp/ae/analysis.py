@@ -129,14 +129,13 @@ class AEAnalysis:
             "magnitude_max": float(m.max()) if len(m) else None,
         }
         if len(m):
-            mc = stats.completeness_max_curvature(m, 0.1)
-            summary["b_value"] = {
-                "aki": stats.b_value_aki(m, mc, bin_width=0.0),
-                "aki_mc_min": stats.b_value_aki(m, float(m.min()), bin_width=0.0),
-                "lsq_cumulative": stats.b_value_lsq(m, mc, 0.1),
-                "mc_method": "maximum curvature of 0.1-wide magnitude bins (aki, lsq); aki_mc_min uses Mc = min(M)"
-                             " as the Yade reference's analyze_3pb.py",
-            }
+            t = ev["time_s"].to_numpy(float)
+            m_ln = np.array([magnitude(x, "ln") for x in ev["delta_e_J"]])
+            summary["b_value"] = {meth: stats.b_value(m_ln, meth, self.log_base, times=t) for meth in stats.B_METHODS}
+            summary["b_value"]["note"] = (
+                f"magnitudes in {self.log_base} units binned to {stats.DELTA_M}; aki_utsu and lsq over M >= Mc "
+                "(maximum curvature + 0.2), b_positive over the whole catalogue in time order, aki_utsu_mc_min "
+                "with Mc = min(M) as the Yade reference's analyze_3pb.py (eild_lmp.ae.stats.b_value)")
         pre = ev["pre_peak"].to_numpy()
         summary.update(stats.load_window_fractions(ev["load_fraction"], pre))
         summary["load_windows_smoothed"] = stats.load_window_fractions(ev["load_fraction_smoothed"], pre)

@@ -1,12 +1,12 @@
 """Statistics of an AE catalogue (pure functions).
 
-* :func:`completeness_max_curvature`: the magnitude of completeness Mc as the
-  lower edge of the most populated magnitude bin (maximum curvature).
-* :func:`b_value_aki`: Aki's maximum-likelihood b-value,
-  ``b = log10(e) / (mean(M) - (Mc - dM/2))`` over ``M >= Mc`` (``dM`` the bin
-  width, 0 for continuous magnitudes), with Shi and Bolt's standard error.
-* :func:`b_value_lsq`: the least-squares slope of the cumulative
-  Gutenberg-Richter curve ``log10 N(>= M) = a - b M`` over ``M >= Mc``.
+* :func:`b_value`: the Gutenberg-Richter b-value of a catalogue by one of
+  three estimators, in natural-log (Yade's) or log10 magnitude units, with a
+  bootstrap confidence interval. The maximum-likelihood estimators and the
+  completeness magnitude are SeismoStats' (Aki-Utsu with binning correction,
+  b-positive of van der Elst 2021, maximum curvature + 0.2 of Woessner and
+  Wiemer 2005); SeismoStats has no least-squares fit of the cumulative
+  curve, which is :func:`b_value_lsq` here.
 * :func:`load_window_fractions`: among the pre-peak events at >= 90 % of the
   peak load, the shares in 90-95 % and 95-100 %.
 * :func:`ipz_width`: width along the beam axis of the shortest interval
@@ -15,7 +15,8 @@
   events with many breaks.
 
 b-values depend on the magnitude scale: with Yade's natural-log magnitudes
-they are about ln(10) = 2.3 times smaller than with log10 magnitudes.
+they are ln(10) = 2.3 times smaller than with log10 magnitudes
+(:func:`log10_magnitudes` converts).
 """
 
 from __future__ import annotations
@@ -25,39 +26,121 @@ import math
 import numpy as np
 
 
-def completeness_max_curvature(m: np.ndarray, bin_width: float = 0.1) -> float:
-    """Mc by maximum curvature: lower edge of the most populated bin."""
-    m = np.asarray(m, float)
+#: magnitude bin of the b-value estimators (both magnitude units)
+DELTA_M = 0.1
+#: b-value estimators of :func:`b_value`
+B_METHODS = ("aki_utsu", "b_positive", "lsq", "aki_utsu_mc_min")
+
+
+def log10_magnitudes(m_ln: np.ndarray) -> np.ndarray:
+    """Magnitudes ``(2/3) log10(dE) - 3.2`` from Yade's ``(2/3) ln(dE) - 3.2``."""
+    return (np.asarray(m_ln, float) + 3.2) / math.log(10.0) - 3.2
+
+
+def _binned(m: np.ndarray, delta_m: float) -> np.ndarray:
+    from seismostats.utils import bin_to_precision
+
+    return np.asarray(bin_to_precision(np.asarray(m, float), delta_m), float)
+
+
+def completeness_magnitude(m: np.ndarray, delta_m: float = DELTA_M, correction: float = 0.2) -> float:
+    """Mc by maximum curvature plus ``correction`` (SeismoStats' ``estimate_mc_maxc``), binned magnitudes."""
+    from seismostats.analysis import estimate_mc_maxc
+
+    m = _binned(m, delta_m)
     if len(m) == 0:
         return math.nan
-    lo = math.floor(m.min() / bin_width) * bin_width
-    edges = np.arange(lo, m.max() + 2 * bin_width, bin_width)
-    counts, edges = np.histogram(m, bins=edges)
-    return float(edges[int(np.argmax(counts))])
+    mc, _ = estimate_mc_maxc(m, fmd_bin=delta_m, correction_factor=correction)
+    return float(mc)
 
 
-def b_value_aki(m: np.ndarray, mc: float, bin_width: float = 0.0) -> dict:
-    """Aki (1965) maximum-likelihood b-value over ``M >= mc``.
+def _estimate(method: str, m: np.ndarray, mc: float, delta_m: float, times: np.ndarray | None) -> float:
+    import warnings
+
+    from seismostats.analysis import BPositiveBValueEstimator, ClassicBValueEstimator
+
+    if method == "lsq":
+        return b_value_lsq(m, mc, delta_m)["b"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # SeismoStats warns about sparse lowest bins; the CI says it
+        if method == "b_positive":
+            est = BPositiveBValueEstimator()
+            b = est.calculate(m, mc=mc, delta_m=delta_m, times=times, dmc=delta_m)
+        else:
+            est = ClassicBValueEstimator()
+            b = est.calculate(m, mc=mc, delta_m=delta_m)
+    return float(b) if b is not None and np.isfinite(b) else math.nan
+
+
+def b_value(magnitudes: np.ndarray, method: str = "aki_utsu", units: str = "ln", times: np.ndarray | None = None,
+            delta_m: float = DELTA_M, bootstrap: int = 0, seed: int = 0) -> dict:
+    """The b-value of a catalogue, with a bootstrap 95 % interval.
+
+    Parameters
+    ----------
+    magnitudes
+        Event magnitudes in Yade's natural-log units, ``(2/3) ln(dE) - 3.2``.
+    method
+        ``"aki_utsu"``: Aki-Utsu maximum likelihood over ``M >= Mc``, Mc by
+        maximum curvature + 0.2; ``"b_positive"``: van der Elst's b-positive
+        over the whole catalogue in time order (differences ``>= delta_m``,
+        insensitive to incompleteness); ``"lsq"``: least-squares slope of the
+        cumulative curve over ``M >= Mc``; ``"aki_utsu_mc_min"``: Aki-Utsu with
+        Mc = the smallest magnitude (the Yade reference's analyze_3pb.py).
+    units
+        ``"ln"`` (the magnitudes as given) or ``"log10"`` (converted first).
+    times
+        Event times (b-positive orders by them; default: the given order).
+    delta_m
+        Magnitude bin; magnitudes are binned to it.
+    bootstrap
+        Resamples of the catalogue (with replacement, Mc kept) for the interval; 0: none.
+    seed
+        Seed of the resampling.
 
     Returns
     -------
     dict
-        ``b``, ``b_std`` (Shi and Bolt 1982), ``mc``, ``n``; ``b`` is NaN with
-        fewer than 2 events or no spread.
+        ``b``, ``ci95`` ([lo, hi] or None), ``mc``, ``n`` (events used), ``method``, ``units``,
+        ``delta_m``; ``b`` is NaN with fewer than 2 usable events.
     """
-    m = np.asarray(m, float)
-    sel = m[m >= mc - 1e-12]
-    n = len(sel)
-    out = {"b": math.nan, "b_std": math.nan, "mc": float(mc), "n": int(n), "bin_width": bin_width}
-    if n < 2:
+    if method not in B_METHODS:
+        raise ValueError(f"unknown b-value method {method!r}; one of {B_METHODS}")
+    if units not in ("ln", "log10"):
+        raise ValueError(f"units must be 'ln' or 'log10', got {units!r}")
+    m = np.asarray(magnitudes, float)
+    t = None if times is None else np.asarray(times, float)
+    if t is not None:
+        order = np.argsort(t, kind="stable")
+        m, t = m[order], t[order]
+    if units == "log10":
+        m = log10_magnitudes(m)
+    out = {"b": math.nan, "ci95": None, "mc": None, "n": 0, "method": method, "units": units, "delta_m": delta_m}
+    if len(m) < 2:
         return out
-    mean = sel.mean()
-    denom = mean - (mc - 0.5 * bin_width)
-    if denom <= 0:
+    # b is shift invariant: work on magnitudes shifted by a whole number to just above 0, where
+    # SeismoStats' binning test (absolute tolerance 1e-15) is not defeated by round-off at M ~ -12
+    shift = math.floor(float(m.min()))
+    m = _binned(m - shift, delta_m)
+    if method in ("aki_utsu", "lsq"):
+        mc = completeness_magnitude(m, delta_m)
+    else:
+        mc = float(m.min())
+    used = int(np.sum(m >= mc - delta_m / 2))
+    out.update(mc=float(_binned(np.array([mc + shift]), delta_m)[0]), n=used)
+    if used < 2:
         return out
-    b = math.log10(math.e) / denom
-    out["b"] = b
-    out["b_std"] = 2.3 * b * b * math.sqrt(np.sum((sel - mean) ** 2) / (n * (n - 1)))
+    out["b"] = _estimate(method, m, mc, delta_m, t)
+    if bootstrap:
+        rng = np.random.default_rng(seed)
+        bs = []
+        for _ in range(bootstrap):
+            idx = np.sort(rng.integers(0, len(m), len(m)))  # sorted: b-positive keeps the time order
+            if np.sum(m[idx] >= mc - delta_m / 2) >= 2:
+                bs.append(_estimate(method, m[idx], mc, delta_m, None if t is None else t[idx]))
+        bs = np.array([b for b in bs if np.isfinite(b)])
+        if len(bs) >= 10:
+            out["ci95"] = [float(np.percentile(bs, 2.5)), float(np.percentile(bs, 97.5))]
     return out
 
 
