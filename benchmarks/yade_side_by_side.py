@@ -9,7 +9,8 @@ files with jcfpm, Yade's facet loaders and the same fixed dt (the Yade-faithful 
 
 * small{2,4,inf}: the shared small beam (260 spheres);
 * medium{2,4,inf}: a 40 x 120 x 20 mm beam built with the shared harness (`make_packing.py`,
-  spheresInCell 4000, seed 7; `generate_alpha.py`, seed 12345) into OUT/medium/ on first use;
+  spheresInCell 4000, seed 7 or --medium-seed; `generate_alpha.py`, seed 12345) into OUT/medium/
+  on first use (seed 2 gives the 2 689-sphere beam Yade's earlier comparisons used);
 * paper: the shared paper-size beam, shape 4, truncated to --paper-steps loading steps in both.
 
 Prints per case the wall and loading-loop times of both and their ratios (the figure of merit:
@@ -43,7 +44,7 @@ def _small(shape):
 
 def medium_inputs(out: Path, shape: str) -> tuple[Path, Path, tuple]:
     """The medium beam and its alpha_w file, built with the shared harness on first use."""
-    d = out / "medium"
+    d = out / f"medium_seed{MEDIUM['seed']}"
     d.mkdir(parents=True, exist_ok=True)
     x, y, z = MEDIUM["mm"]
     pack = d / f"beam_{x}x{y}x{z}_seed{MEDIUM['seed']}.txt"
@@ -67,15 +68,19 @@ def case_inputs(name: str, out: Path):
     raise SystemExit(f"unknown case {name!r}")
 
 
-def run_yade(packing: Path, alpha: Path, out: Path, max_iter: int | None, threads: int, reuse: bool) -> dict:
+def run_yade(packing: Path, alpha: Path, out: Path, max_iter: int | None, threads: int, reuse: bool,
+             extra: list[str] | None = None) -> dict:
     marker = out / "inputs.json"
-    want = {"packing": str(packing), "alpha": str(alpha), "max_iter": max_iter, "threads": threads}
-    if not (reuse and marker.is_file() and json.loads(marker.read_text()) == want and (out / "summary.json").is_file()):
+    want = {"packing": str(packing), "alpha": str(alpha), "max_iter": max_iter, "threads": threads,
+            "extra": extra or []}
+    have = json.loads(marker.read_text()) if marker.is_file() else {}
+    if not (reuse and {k: have.get(k) for k in want} == want and (out / "summary.json").is_file()):
         shutil.rmtree(out, ignore_errors=True)
         cmd = ["yade", f"-j{threads}", "-x", "-n", str(REF / "scripts" / "run_3pb.py"), "--packing", str(packing),
                "--alpha", str(alpha), "--out", str(out)]
         if max_iter:
             cmd += ["--max-iter", str(max_iter)]
+        cmd += extra or []
         t0 = time.perf_counter()
         p = subprocess.run(cmd, capture_output=True, text=True)
         wall = time.perf_counter() - t0
@@ -118,6 +123,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default="small4,medium2,medium4,mediuminf,paper")
     ap.add_argument("--paper-steps", type=int, default=3000)
+    ap.add_argument("--medium-seed", type=int, default=MEDIUM["seed"], help="packing seed of the medium beam")
     ap.add_argument("--yade-threads", type=int, default=2, help="Yade OpenMP threads (-jN)")
     ap.add_argument("--ranks", type=int, default=2, help="eild-lmp MPI ranks")
     ap.add_argument("--out", default=None, help="keep the runs here (default: a temporary directory)")
@@ -129,6 +135,7 @@ def main() -> None:
         raise SystemExit("yade not found: apt-get install yade")
     if not REF.is_dir():
         raise SystemExit(f"{REF} not found")
+    MEDIUM["seed"] = args.medium_seed
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="eild_yade_"))
     out.mkdir(parents=True, exist_ok=True)
     updates: dict = {}
@@ -149,8 +156,9 @@ def main() -> None:
         for section, values in updates.items():
             scene_up.setdefault(section, {}).update(values)
         scene = scene_variant(ROOT / "inputs" / SMALL, scene_up, out, f"side_by_side_{name}")
-        y_ = run_yade(pack, alpha, out / f"yade_{name}", limit, args.yade_threads, args.reuse_yade)
-        o = run_ours(scene, out / f"ours_{name}", args.ranks)
+        tag = f"{name}_seed{args.medium_seed}" if name.startswith("medium") else name
+        y_ = run_yade(pack, alpha, out / f"yade_{tag}", limit, args.yade_threads, args.reuse_yade)
+        o = run_ours(scene, out / f"ours_{tag}", args.ranks)
         for who, r in (("Yade", y_), ("eild-lmp", o)):
             rows.append({"case": name, "who": who, **r})
             print(rows[-1], flush=True)

@@ -177,12 +177,15 @@ def _loader_section(plan: RunPlan) -> str:
     if g.shape == "polygon":
         common = (f"{_g(g.loader_radius)} {g.segments} 0.0 {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
                   f"{_g(plan.wall_poisson)} {_g(plan.young)} {_g(plan.poisson)} {_g(plan.wall_mu)}")
+        # one contact per triangular facet (Yade) or one per prism
+        facets = " facets" if plan.loader_facets else ""
         return head + f"""\
-# {g.segments}-sided prisms with Yade's sphere-facet contact law (fix eild/wall/polygon, plugin)
+# {g.segments}-sided prisms with Yade's sphere-facet contact law (fix eild/wall/polygon, plugin),
+# {"one contact per triangular facet, as Yade" if plan.loader_facets else "one contact per prism"}
 variable        pz equal -{_g(plan.piston_velocity)}*step*dt
-fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static
-fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static
-fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}
+fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static{facets}
+fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static{facets}
+fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}{facets}
 # load = force of the spheres on the piston (+z); reactions = force of the supports on the beam
 variable        pload equal f_w_pist[3]
 variable        s1 equal -f_w_sup1[3]

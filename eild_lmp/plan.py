@@ -65,6 +65,8 @@ class RunPlan:
     elastic_zone_radius : float
         Bonds whose contact point lies this close to a loader's contact line never break
         (``[loading] loader_contact = "elastic_zone"``) [m]; 0: none.
+    loader_facets : bool
+        Polygonal loaders touch a sphere once per triangular facet (Yade), not once per prism.
     bond_law : str
     tan_phi : float
         tan of the friction angle.
@@ -105,6 +107,7 @@ class RunPlan:
     young: float
     poisson: float
     elastic_zone_radius: float = 0.0
+    loader_facets: bool = False
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -225,6 +228,7 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         poisson=float(nu_s),
         elastic_zone_radius=(float(load.elastic_zone_radii * geom.loader_radius)
                              if load.loader_contact == "elastic_zone" else 0.0),
+        loader_facets=load.loader_shape == "polygon" and load.polygon_contacts == "facets",
     )
 
 

@@ -241,6 +241,11 @@ class LoadingConfig(_Section):
     loader_segments: Annotated[int, Field(ge=3, le=720)] = Field(
         20, description="sides of the polygonal loaders (Yade's facetCylinder default: 20)"
     )
+    polygon_contacts: Literal["prism", "facets"] = Field(
+        "prism",
+        description="'prism': a sphere has one contact with a polygonal loader, at its nearest point; "
+        "'facets': one per triangular facet it overlaps, as Yade (two at an edge of the prism)",
+    )
     wall_young_GPa: PositiveFloat = Field(80.0, description="loader Young's modulus [GPa]")
     wall_poisson: Annotated[float, Field(gt=0, lt=0.5)] = Field(0.45, description="loader ks/kn")
     wall_friction_deg: Annotated[float, Field(ge=0, lt=90)] = Field(

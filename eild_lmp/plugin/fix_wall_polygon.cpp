@@ -1,4 +1,4 @@
-/* eild-lmp: fix ID group eild/wall/polygon xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi [vz V]
+/* eild-lmp: fix ID group eild/wall/polygon xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi static|vz V [facets]
 
    A regular prism with nseg sides along y, its axis at (xc, zc) in the x-z
    plane, vertices at (xc + R sin(t_k), zc + R cos(t_k)), t_k = phase + 2 pi k /
@@ -17,9 +17,15 @@
    du the tangential relative displacement of the contact point in the step
    (sphere velocity, its spin at the contact point, minus the wall velocity).
    The force acts on the sphere at the contact point; the global vector is the
-   total force of the spheres on the wall (fx, fy, fz). Unlike Yade, each
-   sphere has one contact with the whole prism (Yade: one per facet, so a
-   sphere can touch two facets near an edge). */
+   total force of the spheres on the wall (fx, fy, fz).
+
+   Without `facets` a sphere has one contact with the whole prism, at the
+   nearest point of the polygon. With `facets` it has one per triangular facet
+   it overlaps, as in Yade: facetCylinder splits each side k (vertices k, k+1)
+   into the triangles (k+1 at yhi, k+1 at ylo, k at ylo) and (k at ylo, k at
+   yhi, k+1 at yhi), and Ig2_Facet_Sphere_ScGeom measures each from its nearest
+   point, so a sphere at an edge (the prism's vertex that points at the beam,
+   or a side's diagonal) is pushed by two contacts at once. */
 
 #include "fix_wall_polygon.h"
 
@@ -37,8 +43,9 @@ using namespace FixConst;
 
 FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg), state(nullptr)
 {
-  if (narg != 16 && narg != 17)
-    error->all(FLERR, "fix eild/wall/polygon: expected xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi [vz V]");
+  if (narg < 16)
+    error->all(FLERR, "fix eild/wall/polygon: expected xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi "
+                      "static|vz V [facets]");
   xc = utils::numeric(FLERR, arg[3], false, lmp);
   zc0 = utils::numeric(FLERR, arg[4], false, lmp);
   radius = utils::numeric(FLERR, arg[5], false, lmp);
@@ -52,11 +59,21 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, nar
   nus = utils::numeric(FLERR, arg[13], false, lmp);
   tanphi = utils::numeric(FLERR, arg[14], false, lmp);
   vz = 0.0;
-  if (narg == 17) {
-    if (strcmp(arg[15], "vz") != 0) error->all(FLERR, "fix eild/wall/polygon: unknown keyword {}", arg[15]);
-    vz = utils::numeric(FLERR, arg[16], false, lmp);
-  } else if (narg == 16 && strcmp(arg[15], "static") != 0) {
-    error->all(FLERR, "fix eild/wall/polygon: unknown keyword {}", arg[15]);
+  facets = 0;
+  int iarg = 15;
+  if (strcmp(arg[iarg], "static") == 0) {
+    iarg += 1;
+  } else if (strcmp(arg[iarg], "vz") == 0 && iarg + 1 < narg) {
+    vz = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+    iarg += 2;
+  } else {
+    error->all(FLERR, "fix eild/wall/polygon: expected static or vz V, got {}", arg[iarg]);
+  }
+  for (; iarg < narg; iarg++) {
+    if (strcmp(arg[iarg], "facets") == 0)
+      facets = 1;
+    else
+      error->all(FLERR, "fix eild/wall/polygon: unknown keyword {}", arg[iarg]);
   }
   if (radius <= 0 || nseg < 3 || ew <= 0 || es <= 0) error->all(FLERR, "fix eild/wall/polygon: bad geometry or moduli");
   vector_flag = 1;
@@ -103,27 +120,39 @@ void FixWallPolygon::post_force(int /*vflag*/)
   double *r = atom->radius;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (x[i][1] < ylo || x[i][1] > yhi) {
-      state[i][CONTACT] = 0.0;
-      continue;
-    }
     const double dx = x[i][0] - xc, dz = x[i][2] - zc;
-    if (dx * dx + dz * dz > (radius + r[i]) * (radius + r[i])) {
-      state[i][CONTACT] = 0.0;
+    if (x[i][1] < ylo || x[i][1] > yhi || dx * dx + dz * dz > (radius + r[i]) * (radius + r[i])) {
+      for (int s = 0; s < NSLOT; s++) state[i][s * SLOT + ID] = 0.0;
       continue;
     }
-    contact(i, zc, vz);
+    if (facets)
+      facet_contacts(i, zc);
+    else
+      prism_contact(i, zc);
   }
 }
 
-void FixWallPolygon::contact(int i, double zc, double wall_vz)
+bool FixWallPolygon::inside_polygon(double px, double pz, double zc) const
 {
-  double **x = atom->x, **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
+  // the vertices turn clockwise in the x-z plane (x right, z up): the inside of
+  // every edge is where (p - a) x e > 0
+  const double two_pi = 6.283185307179586;
+  for (int k = 0; k < nseg; k++) {
+    const double t0 = phase + two_pi * k / nseg, t1 = phase + two_pi * (k + 1) / nseg;
+    const double ax = xc + radius * sin(t0), az = zc + radius * cos(t0);
+    const double ex = xc + radius * sin(t1) - ax, ez = zc + radius * cos(t1) - az;
+    if ((px - ax) * ez - (pz - az) * ex < 0) return false;
+  }
+  return true;
+}
+
+void FixWallPolygon::prism_contact(int i, double zc)
+{
+  double **x = atom->x;
   const double ri = atom->radius[i];
   const double px = x[i][0], pz = x[i][2];
   // nearest point of the polygon boundary, and whether the centre is inside
   double best = 1e300, qx = 0.0, qz = 0.0;
-  bool inside = true;
   const double two_pi = 6.283185307179586;
   for (int k = 0; k < nseg; k++) {
     const double t0 = phase + two_pi * k / nseg, t1 = phase + two_pi * (k + 1) / nseg;
@@ -139,30 +168,117 @@ void FixWallPolygon::contact(int i, double zc, double wall_vz)
       qx = cx;
       qz = cz;
     }
-    // the vertices turn clockwise in the x-z plane (x right, z up): the inside of
-    // every edge is where (p - a) x e > 0
-    const double side = (px - ax) * ez - (pz - az) * ex;
-    if (side < 0) inside = false;
   }
-  double dist = sqrt(best);
-  double n[3];    // from the wall to the sphere
-  if (!inside) {
-    if (dist >= ri || dist == 0.0) {
-      state[i][CONTACT] = 0.0;
-      return;
-    }
-    n[0] = (px - qx) / dist;
-    n[1] = 0.0;
-    n[2] = (pz - qz) / dist;
-  } else {
+  if (inside_polygon(px, pz, zc))
     error->one(FLERR, "fix eild/wall/polygon: a sphere centre is inside loader {} (unstable run?)", id);
+  double *slot = state[i];
+  const double dist = sqrt(best);
+  if (dist >= ri || dist == 0.0) {
+    slot[ID] = 0.0;
+    return;
   }
-  const double pen = ri - dist;
+  const double n[3] = {(px - qx) / dist, 0.0, (pz - qz) / dist};    // from the wall to the sphere
+  const bool fresh = slot[ID] == 0.0;
+  slot[ID] = 1.0;
+  apply(i, slot, fresh, n, ri - dist);
+}
+
+// nearest point of triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5)
+static void closest_on_triangle(const double *p, const double *a, const double *b, const double *c, double *q)
+{
+  double ab[3], ac[3], ap[3], bp[3], cp[3];
+  for (int k = 0; k < 3; k++) {
+    ab[k] = b[k] - a[k];
+    ac[k] = c[k] - a[k];
+    ap[k] = p[k] - a[k];
+    bp[k] = p[k] - b[k];
+    cp[k] = p[k] - c[k];
+  }
+  auto dot = [](const double *u, const double *v) { return u[0] * v[0] + u[1] * v[1] + u[2] * v[2]; };
+  auto set = [q](const double *o, const double *d, double t) {
+    for (int k = 0; k < 3; k++) q[k] = o[k] + t * d[k];
+  };
+  const double d1 = dot(ab, ap), d2 = dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return set(a, ab, 0.0);
+  const double d3 = dot(ab, bp), d4 = dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return set(b, ab, 0.0);
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return set(a, ab, d1 / (d1 - d3));
+  const double d5 = dot(ab, cp), d6 = dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return set(c, ab, 0.0);
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return set(a, ac, d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double bc[3] = {c[0] - b[0], c[1] - b[1], c[2] - b[2]};
+    return set(b, bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  for (int k = 0; k < 3; k++) q[k] = a[k] + ab[k] * v + ac[k] * w;
+}
+
+void FixWallPolygon::facet_contacts(int i, double zc)
+{
+  double **x = atom->x;
+  const double ri = atom->radius[i];
+  if (inside_polygon(x[i][0], x[i][2], zc))
+    error->one(FLERR, "fix eild/wall/polygon: a sphere centre is inside loader {} (unstable run?)", id);
+  double *st = state[i];
+  bool touched[NSLOT] = {false, false, false, false};
+  const double two_pi = 6.283185307179586;
+  for (int k = 0; k < nseg; k++) {
+    const double t0 = phase + two_pi * k / nseg, t1 = phase + two_pi * (k + 1) / nseg;
+    const double ax = xc + radius * sin(t0), az = zc + radius * cos(t0);
+    const double bx = xc + radius * sin(t1), bz = zc + radius * cos(t1);
+    // cheap rejection: the sphere is farther from the side's line segment than its radius
+    const double ex = bx - ax, ez = bz - az;
+    double t = ((x[i][0] - ax) * ex + (x[i][2] - az) * ez) / (ex * ex + ez * ez);
+    t = t < 0 ? 0 : (t > 1 ? 1 : t);
+    const double sx = x[i][0] - ax - t * ex, sz = x[i][2] - az - t * ez;
+    if (sx * sx + sz * sz >= ri * ri) continue;
+    const double a_hi[3] = {ax, yhi, az}, a_lo[3] = {ax, ylo, az}, b_lo[3] = {bx, ylo, bz}, b_hi[3] = {bx, yhi, bz};
+    // Yade's split of the side (walls.txt of the reference runs): the diagonal joins k at ylo and k+1 at yhi
+    const double *tri[2][3] = {{b_hi, b_lo, a_lo}, {a_lo, a_hi, b_hi}};
+    for (int h = 0; h < 2; h++) {
+      double q[3];
+      closest_on_triangle(x[i], tri[h][0], tri[h][1], tri[h][2], q);
+      const double d[3] = {x[i][0] - q[0], x[i][1] - q[1], x[i][2] - q[2]};
+      const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (dist >= ri || dist == 0.0) continue;
+      const double fid = 2.0 * k + h + 1.0;
+      int s = 0;
+      while (s < NSLOT && st[s * SLOT + ID] != fid) s++;
+      bool fresh = false;
+      if (s == NSLOT) {    // a new contact: the first slot not in use this step
+        s = 0;
+        while (s < NSLOT && (touched[s] || (st[s * SLOT + ID] != 0.0 && st[s * SLOT + ID] != fid))) s++;
+        if (s == NSLOT) {
+          // every slot is taken by a contact still active: drop the ones not touched yet this step
+          s = 0;
+          while (s < NSLOT && touched[s]) s++;
+          if (s == NSLOT) error->one(FLERR, "fix eild/wall/polygon: more than {} facet contacts of one sphere", NSLOT);
+        }
+        fresh = true;
+        st[s * SLOT + ID] = fid;
+      }
+      touched[s] = true;
+      const double n[3] = {d[0] / dist, d[1] / dist, d[2] / dist};
+      apply(i, &st[s * SLOT], fresh, n, ri - dist);
+    }
+  }
+  for (int s = 0; s < NSLOT; s++)
+    if (!touched[s]) st[s * SLOT + ID] = 0.0;
+}
+
+void FixWallPolygon::apply(int i, double *slot, bool fresh, const double *n, double pen)
+{
+  double **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
+  const double ri = atom->radius[i];
   const double kn = 2.0 * ew * (2 * ri) * es * ri / (ew * 2 * ri + es * ri);
   const double ks = (nuw > 0 && nus > 0) ? 2.0 * ew * 2 * ri * nuw * es * ri * nus / (ew * 2 * ri * nuw + es * ri * nus) : 0.0;
-  double *fs = &state[i][FSX];
-  double *nold = &state[i][NX];
-  const bool fresh = state[i][CONTACT] == 0.0;
+  double *fs = &slot[FSX];
+  double *nold = &slot[NX];
   // setup() of a run command evaluates this step again: the shear history must not advance
   const bool advance = !update->setupflag;
   if (fresh) {
@@ -181,12 +297,11 @@ void FixWallPolygon::contact(int i, double zc, double wall_vz)
     nold[1] = n[1];
     nold[2] = n[2];
   }
-  state[i][CONTACT] = 1.0;
   // relative velocity of the sphere's contact point and the wall (the wall only translates)
   const double arm = ri - 0.5 * pen;
   double wxn[3] = {omega[i][1] * n[2] - omega[i][2] * n[1], omega[i][2] * n[0] - omega[i][0] * n[2],
                    omega[i][0] * n[1] - omega[i][1] * n[0]};
-  double vr[3] = {v[i][0] - arm * wxn[0], v[i][1] - arm * wxn[1], v[i][2] - arm * wxn[2] - wall_vz};
+  double vr[3] = {v[i][0] - arm * wxn[0], v[i][1] - arm * wxn[1], v[i][2] - arm * wxn[2] - vz};
   const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
   if (advance && !fresh)
     for (int k = 0; k < 3; k++) fs[k] -= ks * (vr[k] - vn * n[k]) * update->dt;
@@ -194,8 +309,8 @@ void FixWallPolygon::contact(int i, double zc, double wall_vz)
   const double fsmax = fn * tanphi;
   const double fsmag = sqrt(fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2]);
   if (fsmag > fsmax && fsmag > 0) {
-    const double s = fsmax / fsmag;
-    for (int k = 0; k < 3; k++) fs[k] *= s;
+    const double sc = fsmax / fsmag;
+    for (int k = 0; k < 3; k++) fs[k] *= sc;
   }
   double ftot[3] = {fn * n[0] + fs[0], fn * n[1] + fs[1], fn * n[2] + fs[2]};
   for (int k = 0; k < 3; k++) {

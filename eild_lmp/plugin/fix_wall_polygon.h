@@ -28,14 +28,20 @@ class FixWallPolygon : public Fix {
   double memory_usage() override;
 
  private:
-  enum { FSX, FSY, FSZ, NX, NY, NZ, CONTACT, NSTATE };
+  // per atom: NSLOT contacts of (facet id + 1, 0 = none; shear force; last normal)
+  enum { ID, FSX, FSY, FSZ, NX, NY, NZ, SLOT };
+  static constexpr int NSLOT = 4;
+  static constexpr int NSTATE = NSLOT * SLOT;
   double xc, zc0, radius, phase, ylo, yhi, vz;
-  int nseg;
+  int nseg, facets;
   double ew, nuw, es, nus, tanphi;
   double **state;
   double wallforce[3], wallforce_all[3];
   int nsum, force_flag;
-  void contact(int i, double zc, double wall_vz);
+  bool inside_polygon(double px, double pz, double zc) const;
+  void prism_contact(int i, double zc);
+  void facet_contacts(int i, double zc);
+  void apply(int i, double *slot, bool fresh, const double *n, double pen);
 };
 
 }    // namespace LAMMPS_NS

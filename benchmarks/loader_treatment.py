@@ -1,0 +1,115 @@
+"""Which loader contact treatment makes the paper's three-point bending test valid? (the table behind the default)
+
+    mpirun -np 2 python benchmarks/loader_treatment.py --out runs/loader_treatment [--scale 0.5]
+        [--replicates 4] [--options none,zone0.5,zone1,zone2] [--study inputs/paper_study.toml]
+
+For each option it runs the study (`eild-lmp study`, the shapes of the study file, --replicates
+seed replicates, on --scale of the paper specimen) with `[loading] loader_contact` and
+`elastic_zone_radii` set by the option, into OUT/<option>/, and prints, per option and shape,
+how many cases are valid flexural tests and the three validity criteria (mean, and the worst
+case): the share of the post-peak breaks within H/2 of mid-span, the least support-reaction
+share before the peak, the share of pre-peak breaks near a loader. Everything else is the
+study's. A study directory that exists is continued (finished cases are kept), so the table can
+be extended with more replicates later. Options: `none` (Yade's: every bond may break),
+`zoneR` (bonds within R loader radii of a loader's contact line stay elastic).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+from _common import BIN, ROOT, table
+
+
+def option_overrides(option: str) -> dict:
+    if option == "none":
+        return {"loader_contact": "none"}
+    if option.startswith("zone"):
+        return {"loader_contact": "elastic_zone", "elastic_zone_radii": float(option[4:])}
+    raise SystemExit(f"unknown option {option!r} (none or zoneR)")
+
+
+def study_file(base_study: Path, option: str, directory: Path) -> Path:
+    """A copy of the study file whose overrides set the option (paths made absolute)."""
+    import tomllib
+
+    import tomli_w
+
+    data = tomllib.loads(base_study.read_text())
+    st = data["study"]
+    st["name"] = f"{st['name']}_{option.replace('.', 'p')}"
+    for key in ("base_scene", "claims", "yade_reference"):
+        if st.get(key):
+            st[key] = str((base_study.parent / st[key]).resolve())
+    data.setdefault("overrides", {}).setdefault("loading", {}).update(option_overrides(option))
+    data["overrides"].pop("output", None)  # no trajectories: the table needs none
+    path = directory / f"study_{option}.toml"
+    path.write_text(tomli_w.dumps(data))
+    return path
+
+
+def summarize(study_dir: Path) -> list[dict]:
+    rows = {}
+    for summ in sorted(study_dir.glob("cases/*/*/summary.json")):
+        s = json.loads(summ.read_text())
+        if s.get("status") != "completed":
+            continue
+        shape = summ.parent.name[len("shape_"):]
+        v = s["validity"]
+        r = rows.setdefault(shape, {"n": 0, "valid": 0, "mid": [], "sup": [], "load": []})
+        r["n"] += 1
+        r["valid"] += bool(v["valid"])
+        r["mid"].append(v["midspan_break_fraction"] if v["midspan_break_fraction"] is not None else 0.0)
+        r["sup"].append(v["support_reaction_min_share"] if v["support_reaction_min_share"] is not None else 0.0)
+        r["load"].append(v["loader_zone_break_fraction"])
+    out = []
+    for shape, r in rows.items():
+        mean = lambda xs: sum(xs) / len(xs)  # noqa: E731
+        out.append({"shape": shape, "valid": f"{r['valid']}/{r['n']}",
+                    "mid": f"{mean(r['mid']):.2f} ({min(r['mid']):.2f})",
+                    "sup": f"{mean(r['sup']):.2f} ({min(r['sup']):.2f})",
+                    "load": f"{mean(r['load']):.2f} ({max(r['load']):.2f})"})
+    key = lambda row: float("inf") if row["shape"] == "inf" else float(row["shape"])  # noqa: E731
+    return sorted(out, key=key)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--study", default=str(ROOT / "inputs" / "paper_study.toml"))
+    ap.add_argument("--scale", type=float, default=0.5)
+    ap.add_argument("--replicates", type=int, default=4)
+    ap.add_argument("--options", default="none,zone0.5,zone1,zone2")
+    ap.add_argument("--ranks", type=int, default=2, help="MPI ranks (one-rank cases run side by side)")
+    ap.add_argument("--summary-only", action="store_true", help="print the table of what has run")
+    args = ap.parse_args()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for option in args.options.split(","):
+        sdir = out / option
+        if not args.summary_only:
+            f = study_file(Path(args.study), option, out)
+            cmd = [str(BIN / "eild-lmp"), "study", str(f), "--out", str(sdir), "--replicates", str(args.replicates),
+                   "--no-progress", "--no-report"]
+            if args.scale != 1:
+                cmd += ["--scale", str(args.scale)]
+            if args.ranks > 1:
+                cmd = [str(BIN / "mpirun"), "-np", str(args.ranks), *cmd]
+            print(" ".join(cmd), flush=True)
+            subprocess.run(cmd, check=False, stdout=sys.stdout, stderr=sys.stderr)
+        for r in summarize(sdir):
+            rows.append({"option": option, **r})
+    print()
+    print(f"scale {args.scale}, {args.replicates} replicates; validity: mean (worst case) of each criterion")
+    print(table(rows, [("option", "loader contact", "{}"), ("shape", "shape", "{}"), ("valid", "valid", "{}"),
+                       ("mid", "mid-span share of post-peak breaks", "{}"),
+                       ("sup", "least support share", "{}"), ("load", "pre-peak breaks near loaders", "{}")]))
+
+
+if __name__ == "__main__":
+    main()
