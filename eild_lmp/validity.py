@@ -142,15 +142,15 @@ def flexural_validity(load: pd.DataFrame, breaks: pd.DataFrame, geometry: ThreeP
     if midspan is None:
         reasons.append("no break after the peak: the rupture cannot be located")
     elif midspan < c.midspan_min_fraction:
-        reasons.append(f"only {midspan:.0%} of the post-peak breaks lie within H/2 of mid-span "
+        reasons.append(f"only {midspan:.1%} of the post-peak breaks lie within H/2 of mid-span "
                        f"(at least {c.midspan_min_fraction:.0%} required): the beam did not rupture in flexure")
     if support is None:
         reasons.append("no load record before the peak to check the support reactions")
     elif support < c.support_min_share:
-        reasons.append(f"a support carried only {support:.0%} of half the load before the peak "
+        reasons.append(f"a support carried only {support:.1%} of half the load before the peak "
                        f"(at least {c.support_min_share:.0%} required): it unloaded")
     if loader_zone > c.loader_zone_max_fraction:
-        reasons.append(f"{loader_zone:.0%} of the pre-peak breaks lie within {c.loader_zone_radii:g} loader radii "
+        reasons.append(f"{loader_zone:.1%} of the pre-peak breaks lie within {c.loader_zone_radii:g} loader radii "
                        f"of a loader (at most {c.loader_zone_max_fraction:.0%} allowed): damage at the loaders")
     return {
         "midspan_break_fraction": midspan,
