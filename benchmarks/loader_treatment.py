@@ -10,8 +10,10 @@ how many cases are valid flexural tests and the three validity criteria (mean, a
 case): the share of the post-peak breaks within H/2 of mid-span, the least support-reaction
 share before the peak, the share of pre-peak breaks near a loader. Everything else is the
 study's. A study directory that exists is continued (finished cases are kept), so the table can
-be extended with more replicates later. Options: `none` (Yade's: every bond may break),
-`zoneR` (bonds within R loader radii of a loader's contact line stay elastic).
+be extended with more replicates later. Options (parts joined by `+`): `none` (Yade's: every
+bond may break, a vertex of each prism touches the beam, fixed supports), `zoneR` (bonds within
+R loader radii of a loader's contact line stay elastic), `padW` (a flat bearing face W loader
+radii wide on each loader), `engage` (the author's support engagement).
 """
 
 from __future__ import annotations
@@ -26,11 +28,20 @@ from _common import BIN, ROOT, table
 
 
 def option_overrides(option: str) -> dict:
+    """Scene keys of an option: ``none``, or ``+``-joined parts ``zoneR``, ``padW``, ``engage``."""
+    out = {"loader_contact": "none", "bearing_pad_radii": 0.0, "support_engagement": False}
     if option == "none":
-        return {"loader_contact": "none"}
-    if option.startswith("zone"):
-        return {"loader_contact": "elastic_zone", "elastic_zone_radii": float(option[4:])}
-    raise SystemExit(f"unknown option {option!r} (none or zoneR)")
+        return out
+    for part in option.split("+"):
+        if part.startswith("zone"):
+            out.update(loader_contact="elastic_zone", elastic_zone_radii=float(part[4:]))
+        elif part.startswith("pad"):
+            out["bearing_pad_radii"] = float(part[3:])
+        elif part == "engage":
+            out["support_engagement"] = True
+        else:
+            raise SystemExit(f"unknown option part {part!r} (none, zoneR, padW, engage, joined by +)")
+    return out
 
 
 def study_file(base_study: Path, option: str, directory: Path) -> Path:
@@ -41,7 +52,7 @@ def study_file(base_study: Path, option: str, directory: Path) -> Path:
 
     data = tomllib.loads(base_study.read_text())
     st = data["study"]
-    st["name"] = f"{st['name']}_{option.replace('.', 'p')}"
+    st["name"] = f"{st['name']}_{option.replace('.', 'p').replace('+', '_')}"
     for key in ("base_scene", "claims", "yade_reference"):
         if st.get(key):
             st[key] = str((base_study.parent / st[key]).resolve())

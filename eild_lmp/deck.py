@@ -179,18 +179,24 @@ def _loader_section(plan: RunPlan) -> str:
                   f"{_g(plan.wall_poisson)} {_g(plan.young)} {_g(plan.poisson)} {_g(plan.wall_mu)}")
         # one contact per triangular facet (Yade) or one per prism
         facets = " facets" if plan.loader_facets else ""
+        engage = f" engage w_pist {_g(plan.engagement_velocity)}" if plan.engagement_velocity else ""
+        pad = f" pad {_g(g.pad)}" if g.pad else ""
         return head + f"""\
 # {g.segments}-sided prisms with Yade's sphere-facet contact law (fix eild/wall/polygon, plugin),
 # {"one contact per triangular facet, as Yade" if plan.loader_facets else "one contact per prism"}
 variable        pz equal -{_g(plan.piston_velocity)}*step*dt
-fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static{facets}
-fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static{facets}
-fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}{facets}
+fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static{facets}{pad}{engage}
+fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static{facets}{pad}{engage}
+fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}{facets}{pad}
 # load = force of the spheres on the piston (+z); reactions = force of the supports on the beam
 variable        pload equal f_w_pist[3]
 variable        s1 equal -f_w_sup1[3]
 variable        s2 equal -f_w_sup2[3]
-"""
+""" + (f"""\
+# the supports engage (the author's ensureBlockEngagement, at most {plan.engagement_velocity} m/s): each is driven
+# towards the beam while it carries less than half the load; the deflection adds their mean travel
+variable        supdz equal 0.5*(f_w_sup1[4]+f_w_sup2[4])
+""" if plan.engagement_velocity else "")
     wall = (
         f"granular hooke {_g(plan.wall_kn)} 0.0 tangential linear_history "
         f"{_g(plan.wall_kt)} 0.0 {_g(plan.wall_mu)} damping mass_velocity"
@@ -280,7 +286,7 @@ fix             damp all damping/cundall {_g(plan.damping)} {_g(plan.damping)}
 # ---- measurements: load on the piston, deflection = piston travel
 {counts}
 variable        load equal v_pload
-variable        defl equal -v_pz
+variable        defl equal {"-v_pz+v_supdz" if plan.engagement_velocity else "-v_pz"}
 variable        t equal time
 fix             rec all ave/time {re} 1 {re} v_t v_defl v_load v_s1 v_s2 v_broken{rec_extra} file ${{outdir}}/load.raw title2 "# step time_s deflection_m load_N support1_N support2_N broken{rec_title}"
 

@@ -37,6 +37,10 @@ class ThreePointBending:
         Distance between the support axes [m].
     height, depth : float
         Beam height H and thickness B used in the strength formula [m].
+    shape, segments : str, int
+        ``"cylinder"`` or ``"polygon"`` with ``segments`` sides.
+    pad : float
+        Width of the flat bearing face of each polygonal loader [m]; 0: none.
     """
 
     loader_radius: float
@@ -51,6 +55,7 @@ class ThreePointBending:
     depth: float
     shape: str = "cylinder"
     segments: int = 0
+    pad: float = 0.0
 
     def flexural_strength(self, load: float) -> float:
         """Nominal tensile (flexural) strength ``3 P S / (2 B H^2)`` [Pa] for a load P [N]."""
@@ -68,12 +73,19 @@ def loader_contact_lines(geometry: ThreePointBending) -> np.ndarray:
 
 
 def distance_to_loaders(x: np.ndarray, z: np.ndarray, geometry: ThreePointBending) -> np.ndarray:
-    """Distance in the x-z plane from each point to the nearest loader contact line [m]."""
+    """Distance in the x-z plane from each point to the nearest loader contact [m].
+
+    The contact is the line where the loader touches the beam face, or with a
+    bearing pad the strip of the pad's width there.
+    """
     lines = loader_contact_lines(geometry)
     x, z = np.asarray(x, float), np.asarray(z, float)
     if not len(x):
         return np.empty(0)
-    return np.hypot(x[:, None] - lines[None, :, 0], z[:, None] - lines[None, :, 1]).min(axis=1)
+    dx = np.abs(x[:, None] - lines[None, :, 0])
+    if geometry.pad:
+        dx = np.maximum(dx - 0.5 * geometry.pad, 0.0)
+    return np.hypot(dx, z[:, None] - lines[None, :, 1]).min(axis=1)
 
 
 def _touching_z(px, pz, pr, x_axis, radius, above: bool) -> float:
@@ -92,14 +104,26 @@ def _touching_z(px, pz, pr, x_axis, radius, above: bool) -> float:
     return float(np.max(pz[near] + h)) if above else float(np.min(pz[near] - h))
 
 
-def polygon_vertices(xc: float, zc: float, radius: float, segments: int, phase: float = 0.0) -> np.ndarray:
+def polygon_vertices(xc: float, zc: float, radius: float, segments: int, phase: float = 0.0,
+                     pad: float = 0.0) -> np.ndarray:
     """Vertices (x, z) of a loader prism: ``(xc + R sin t_k, zc + R cos t_k)``, ``t_k = phase + 2 pi k / n``.
 
     With phase 0 a vertex points up (+z) and, for an even count, one points down:
-    Yade's facetCylinder axis along the thickness.
+    Yade's facetCylinder axis along the thickness. With a bearing pad of width
+    ``pad`` (even count) it is the convex hull of two such polygons ``pad``
+    apart along x: flat faces of that width on top and at the bottom (the
+    plugin's ``pad`` keyword builds the same).
     """
-    t = phase + 2.0 * np.pi * np.arange(segments) / segments
-    return np.column_stack([xc + radius * np.sin(t), zc + radius * np.cos(t)])
+    if not pad:
+        t = phase + 2.0 * np.pi * np.arange(segments) / segments
+        return np.column_stack([xc + radius * np.sin(t), zc + radius * np.cos(t)])
+    if segments % 2:
+        raise ValueError("a bearing pad needs an even number of sides")
+    right = phase + 2.0 * np.pi * np.arange(segments // 2 + 1) / segments
+    left = phase + 2.0 * np.pi * np.arange(segments // 2, segments + 1) / segments
+    v = np.vstack([np.column_stack([0.5 * pad + radius * np.sin(right), radius * np.cos(right)]),
+                   np.column_stack([-0.5 * pad + radius * np.sin(left), radius * np.cos(left)])])
+    return v + np.array([xc, zc])
 
 
 def polygon_clearance(px, pz, pr, vertices: np.ndarray) -> np.ndarray:
@@ -116,19 +140,33 @@ def polygon_clearance(px, pz, pr, vertices: np.ndarray) -> np.ndarray:
     return best - pr
 
 
-def _touching_z_polygon(px, pz, pr, x_axis, radius, segments, above: bool) -> float:
+def _touching_z_stadium(px, pz, pr, x_axis, radius, half_width, above: bool) -> float:
+    """As :func:`_touching_z` for the hull of two circles ``2 half_width`` apart along x."""
+    dx = np.maximum(np.abs(px - x_axis) - half_width, 0.0)
+    reach = radius + pr
+    near = dx < reach
+    h = np.sqrt(reach[near] ** 2 - dx[near] ** 2)
+    return float(np.max(pz[near] + h)) if above else float(np.min(pz[near] - h))
+
+
+def _touching_z_polygon(px, pz, pr, x_axis, radius, segments, above: bool, pad: float = 0.0) -> float:
     """z of a polygon prism's axis that just touches the nearest sphere (bisection).
 
-    The polygon lies between its inscribed and circumscribed circles, so the
-    answer lies between the touching positions of those two circles.
+    The polygon lies between its inscribed and circumscribed circles (with a
+    pad: their hulls), so the answer lies between the touching positions of
+    those two.
     """
     inner = radius * np.cos(np.pi / segments)
-    z_in = _touching_z(px, pz, pr, x_axis, inner, above)
-    z_out = _touching_z(px, pz, pr, x_axis, radius, above)
+    if pad:
+        z_in = _touching_z_stadium(px, pz, pr, x_axis, inner, 0.5 * pad, above)
+        z_out = _touching_z_stadium(px, pz, pr, x_axis, radius, 0.5 * pad, above)
+    else:
+        z_in = _touching_z(px, pz, pr, x_axis, inner, above)
+        z_out = _touching_z(px, pz, pr, x_axis, radius, above)
     lo, hi = sorted((z_in, z_out))
-    near = np.abs(px - x_axis) < radius + pr
+    near = np.abs(px - x_axis) < radius + 0.5 * pad + pr
     f = lambda z: float(np.min(polygon_clearance(px[near], pz[near], pr[near],  # noqa: E731
-                                                 polygon_vertices(x_axis, z, radius, segments))))
+                                                 polygon_vertices(x_axis, z, radius, segments, pad=pad))))
     # above: clearance grows with z; below: it falls with z
     for _ in range(200):
         mid = 0.5 * (lo + hi)
@@ -149,6 +187,7 @@ def three_point_bending(
     radii: np.ndarray | None = None,
     shape: str = "cylinder",
     segments: int = 20,
+    pad_radii: float = 0.0,
 ) -> ThreePointBending:
     """Place the supports and the piston around a specimen.
 
@@ -167,22 +206,27 @@ def three_point_bending(
         (as the reference script does); default ``contact_radii``.
     shape, segments
         ``"cylinder"``, or ``"polygon"`` prisms of ``segments`` sides (Yade's facetCylinder).
+    pad_radii
+        Width of a flat bearing face on each polygonal loader [loader radii] (0: none).
     """
     r_box = contact_radii if radii is None else radii
     lo = (positions - r_box[:, None]).min(axis=0)
     hi = (positions + r_box[:, None]).max(axis=0)
     length, depth, height = hi - lo
     rc = height / 15.0 if loader_radius is None else float(loader_radius)
+    pad = pad_radii * rc
     x1 = lo[0] + support_inset_radii * rc
     x2 = hi[0] - support_inset_radii * rc
     xm = 0.5 * (lo[0] + hi[0])
     if x2 <= x1:
         raise ValueError("the supports overlap: the beam is too short for its loaders")
     px, pz, pr = positions[:, 0], positions[:, 2], contact_radii
+    if pad and shape != "polygon":
+        raise ValueError("a bearing pad needs polygonal loaders")
     if shape == "polygon":
-        z1 = _touching_z_polygon(px, pz, pr, x1, rc, segments, above=False)
-        z2 = _touching_z_polygon(px, pz, pr, x2, rc, segments, above=False)
-        zp = _touching_z_polygon(px, pz, pr, xm, rc, segments, above=True)
+        z1 = _touching_z_polygon(px, pz, pr, x1, rc, segments, above=False, pad=pad)
+        z2 = _touching_z_polygon(px, pz, pr, x2, rc, segments, above=False, pad=pad)
+        zp = _touching_z_polygon(px, pz, pr, xm, rc, segments, above=True, pad=pad)
     else:
         z1 = _touching_z(px, pz, pr, x1, rc, above=False)
         z2 = _touching_z(px, pz, pr, x2, rc, above=False)
@@ -202,6 +246,7 @@ def three_point_bending(
         depth=float(depth),
         shape=shape,
         segments=int(segments) if shape == "polygon" else 0,
+        pad=float(pad),
     )
 
 

@@ -67,6 +67,8 @@ class RunPlan:
         (``[loading] loader_contact = "elastic_zone"``) [m]; 0: none.
     loader_facets : bool
         Polygonal loaders touch a sphere once per triangular facet (Yade), not once per prism.
+    engagement_velocity : float
+        Largest speed of the engaging supports [m/s]; 0: the supports are fixed.
     bond_law : str
     tan_phi : float
         tan of the friction angle.
@@ -108,6 +110,7 @@ class RunPlan:
     poisson: float
     elastic_zone_radius: float = 0.0
     loader_facets: bool = False
+    engagement_velocity: float = 0.0
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -146,7 +149,7 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     dt = sol.dt_s if sol.dt_s is not None else sol.timestep_fraction * specimen.dt_critical
     loader_r = None if load.loader_radius_mm == "auto" else load.loader_radius_mm * 1e-3
     geom = three_point_bending(x, rc, loader_r, load.support_inset_radii, radii=r, shape=load.loader_shape,
-                               segments=load.loader_segments)
+                               segments=load.loader_segments, pad_radii=load.bearing_pad_radii)
 
     if stop.smoothing_window_ms == "auto":
         window = flexural_period(geom.span, geom.height, young, rho)
@@ -229,6 +232,7 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         elastic_zone_radius=(float(load.elastic_zone_radii * geom.loader_radius)
                              if load.loader_contact == "elastic_zone" else 0.0),
         loader_facets=load.loader_shape == "polygon" and load.polygon_contacts == "facets",
+        engagement_velocity=float(load.engagement_velocity_m_s) if load.support_engagement else 0.0,
     )
 
 

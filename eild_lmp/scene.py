@@ -241,6 +241,11 @@ class LoadingConfig(_Section):
     loader_segments: Annotated[int, Field(ge=3, le=720)] = Field(
         20, description="sides of the polygonal loaders (Yade's facetCylinder default: 20)"
     )
+    bearing_pad_radii: Annotated[float, Field(ge=0, le=20)] = Field(
+        0.0,
+        description="width of a flat bearing face on each polygonal loader, centred where it touches the "
+        "beam [loader radii]; 0 = none (a vertex of the prism points at the beam, as Yade's)",
+    )
     polygon_contacts: Literal["prism", "facets"] = Field(
         "prism",
         description="'prism': a sphere has one contact with a polygonal loader, at its nearest point; "
@@ -260,8 +265,25 @@ class LoadingConfig(_Section):
     elastic_zone_radii: PositiveFloat = Field(
         1.0, description="radius of the elastic zone around each loader contact line [loader radii]"
     )
+    support_engagement: bool = Field(
+        False,
+        description="drive the supports as the author's bendingTest.py does (ensureBlockEngagement): at "
+        "engagement_velocity_m_s (P/2 - R)/(P/2) along z, so that each carries half the load; the "
+        "deflection adds their mean travel (polygon loaders only)",
+    )
+    engagement_velocity_m_s: Annotated[float, Field(gt=0, le=10)] = Field(
+        0.01, description="largest support speed of the engagement [m/s] (the author's maxVel)"
+    )
     stop: StopConfig = StopConfig()
     validity: ValidityConfig = ValidityConfig()
+
+    @model_validator(mode="after")
+    def _engagement_needs_polygons(self) -> "LoadingConfig":
+        if self.support_engagement and self.loader_shape != "polygon":
+            raise ValueError("support_engagement drives polygonal loaders: set loader_shape = \"polygon\"")
+        if self.bearing_pad_radii and (self.loader_shape != "polygon" or self.loader_segments % 2):
+            raise ValueError("bearing_pad_radii needs loader_shape = \"polygon\" with an even loader_segments")
+        return self
 
 
 class SolverConfig(_Section):

@@ -135,3 +135,29 @@ def test_elastic_zone_bonds_never_break_and_their_would_be_breaks_are_counted(tm
         b = bonds.set_index("bond_id").loc[would["bond_id"]]
         t = would["mode"].eq("tensile").to_numpy()
         assert np.all(would["fn_N"].to_numpy()[t] > b["fn_max_N"].to_numpy()[t])
+
+
+def test_engaging_supports_move_and_add_their_travel_to_the_deflection(tmp_path):
+    scene = scene_variant(tmp_path, {"loading": {"loader_shape": "polygon", "support_engagement": True},
+                                     "solver": {"max_steps": 6000}, "ae": {"enabled": False}}, "small_engage")
+    out = tmp_path / "run"
+    run_cli("run", scene, "--out", out, "--no-progress")
+    load = pd.read_csv(out / "load.csv")
+    s = json.loads((out / "summary.json").read_text())
+    assert s["plan"]["engagement_velocity"] == pytest.approx(0.01)
+    piston = 0.03 * load["time_s"].to_numpy() * 1e3  # mm
+    travel = load["deflection_mm"].to_numpy() - piston
+    # the supports start unloaded, so they first move up towards the beam (at most 0.01 m/s)
+    assert travel[-1] > 0 and np.all(np.diff(travel) <= 0.01 * 10 * s["dt_s"] * 1e3 * 1.000001)
+    assert "engage w_pist 0.01" in (out / "deck" / "setup.lmp").read_text()
+
+
+def test_engagement_and_pads_need_polygon_loaders(scene_dict):
+    from eild_lmp.errors import InputError
+    from eild_lmp.scene import scene_from_dict
+
+    for key in ({"support_engagement": True}, {"bearing_pad_radii": 2.0}):
+        d = json.loads(json.dumps(scene_dict))
+        d["loading"].update(key)
+        with pytest.raises(InputError, match="polygon"):
+            scene_from_dict(d)

@@ -1,4 +1,5 @@
 /* eild-lmp: fix ID group eild/wall/polygon xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi static|vz V [facets]
+              [engage PISTON_FIX VMAX] [pad W]
 
    A regular prism with nseg sides along y, its axis at (xc, zc) in the x-z
    plane, vertices at (xc + R sin(t_k), zc + R cos(t_k)), t_k = phase + 2 pi k /
@@ -25,13 +26,29 @@
    into the triangles (k+1 at yhi, k+1 at ylo, k at ylo) and (k at ylo, k at
    yhi, k+1 at yhi), and Ig2_Facet_Sphere_ScGeom measures each from its nearest
    point, so a sphere at an edge (the prism's vertex that points at the beam,
-   or a side's diagonal) is pushed by two contacts at once. */
+   or a side's diagonal) is pushed by two contacts at once.
+
+   With `engage` (supports only) the prism is driven along z as the author's
+   bendingTest.py drives its supports (ensureBlockEngagement, Yade's run_3pb.py
+   --engage): after every step its speed becomes VMAX (P/2 - R)/(P/2), P the load
+   on the piston (fix PISTON_FIX, z force of the spheres on it) and R this
+   support's reaction, so that each support carries half the load; it moves by
+   that speed in the next step. The fourth global value is its travel along z
+   (up positive), which the deflection adds.
+
+   With `pad W` (an even nseg) the loader is a bearing pad: the convex hull of
+   two copies of the polygon W apart along x, i.e. flat faces of width W at
+   its top and bottom (where a vertex pointed at the beam) and the polygon's
+   halves as rounded ends, so that the spheres under it are pushed straight
+   along z. */
 
 #include "fix_wall_polygon.h"
 
 #include "atom.h"
+#include "comm.h"
 #include "error.h"
 #include "memory.h"
+#include "modify.h"
 #include "update.h"
 #include "utils.h"
 
@@ -41,7 +58,9 @@
 using namespace LAMMPS_NS;
 using namespace FixConst;
 
-FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg), state(nullptr)
+FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), engage(0), id_piston(nullptr), piston(nullptr), vmax(0.0), offset(0.0), vengage(0.0),
+    state(nullptr)
 {
   if (narg < 16)
     error->all(FLERR, "fix eild/wall/polygon: expected xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi "
@@ -60,6 +79,7 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, nar
   tanphi = utils::numeric(FLERR, arg[14], false, lmp);
   vz = 0.0;
   facets = 0;
+  pad = 0.0;
   int iarg = 15;
   if (strcmp(arg[iarg], "static") == 0) {
     iarg += 1;
@@ -70,16 +90,33 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, nar
     error->all(FLERR, "fix eild/wall/polygon: expected static or vz V, got {}", arg[iarg]);
   }
   for (; iarg < narg; iarg++) {
-    if (strcmp(arg[iarg], "facets") == 0)
+    if (strcmp(arg[iarg], "facets") == 0) {
       facets = 1;
-    else
+    } else if (strcmp(arg[iarg], "pad") == 0 && iarg + 1 < narg) {
+      pad = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 1;
+    } else if (strcmp(arg[iarg], "engage") == 0 && iarg + 2 < narg) {
+      engage = 1;
+      id_piston = utils::strdup(arg[iarg + 1]);
+      vmax = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      iarg += 2;
+    } else {
       error->all(FLERR, "fix eild/wall/polygon: unknown keyword {}", arg[iarg]);
+    }
   }
   if (radius <= 0 || nseg < 3 || ew <= 0 || es <= 0) error->all(FLERR, "fix eild/wall/polygon: bad geometry or moduli");
+  if (engage && (vz != 0.0 || vmax <= 0.0))
+    error->all(FLERR, "fix eild/wall/polygon: engage needs a static prism and VMAX > 0");
+  if (pad < 0.0 || (pad > 0.0 && nseg % 2))
+    error->all(FLERR, "fix eild/wall/polygon: pad needs W >= 0 and an even number of sides");
+  build_sides();
   vector_flag = 1;
-  size_vector = 3;
+  size_vector = 4;
   global_freq = 1;
-  extvector = 1;
+  extvector = -1;
+  extlist = new int[4]{1, 1, 1, 0};
+  restart_global = 1;
+  if (engage) nevery = 1;
   restart_peratom = 1;
   FixWallPolygon::grow_arrays(atom->nmax);
   atom->add_callback(Atom::GROW);
@@ -89,6 +126,8 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, nar
 
 FixWallPolygon::~FixWallPolygon()
 {
+  delete[] id_piston;
+  delete[] extlist;    // the base class leaves it to the fix that made it
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(state);
@@ -96,13 +135,43 @@ FixWallPolygon::~FixWallPolygon()
 
 int FixWallPolygon::setmask()
 {
-  return POST_FORCE;
+  return engage ? (POST_FORCE | END_OF_STEP) : POST_FORCE;
 }
 
 void FixWallPolygon::init()
 {
   if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag)
     error->all(FLERR, "fix eild/wall/polygon needs finite-size spheres");
+  if (engage) {
+    piston = modify->get_fix_by_id(id_piston);
+    if (!piston || strcmp(piston->style, style) != 0)
+      error->all(FLERR, "fix eild/wall/polygon {}: engage needs the piston's eild/wall/polygon fix, not {}", id,
+                 id_piston);
+  }
+}
+
+void FixWallPolygon::end_of_step()
+{
+  // the author's rule, from this step's forces: move towards the beam while carrying less than P/2
+  const double load = piston->compute_vector(2);
+  const double reaction = -compute_vector(2);
+  vengage = load > 0.0 ? vmax * (0.5 * load - reaction) / (0.5 * load) : 0.0;
+}
+
+void FixWallPolygon::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  const int n = 2;
+  const double list[2] = {offset, vengage};
+  fwrite(&n, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), n, fp);
+}
+
+void FixWallPolygon::restart(char *buf)
+{
+  const double *list = reinterpret_cast<double *>(buf);
+  offset = list[0];
+  vengage = list[1];
 }
 
 void FixWallPolygon::setup(int vflag)
@@ -114,14 +183,17 @@ void FixWallPolygon::post_force(int /*vflag*/)
 {
   wallforce[0] = wallforce[1] = wallforce[2] = 0.0;
   force_flag = 0;
-  const double zc = zc0 + vz * update->ntimestep * update->dt;
+  // setup() of a run command evaluates this step again: an engaging support does not move then
+  if (engage && !update->setupflag) offset += vengage * update->dt;
+  const double zc = zc0 + vz * update->ntimestep * update->dt + offset;
   int *mask = atom->mask;
   double **x = atom->x;
   double *r = atom->radius;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     const double dx = x[i][0] - xc, dz = x[i][2] - zc;
-    if (x[i][1] < ylo || x[i][1] > yhi || dx * dx + dz * dz > (radius + r[i]) * (radius + r[i])) {
+    const double reach = radius + 0.5 * pad + r[i];
+    if (x[i][1] < ylo || x[i][1] > yhi || dx * dx + dz * dz > reach * reach) {
       for (int s = 0; s < NSLOT; s++) state[i][s * SLOT + ID] = 0.0;
       continue;
     }
@@ -132,16 +204,54 @@ void FixWallPolygon::post_force(int /*vflag*/)
   }
 }
 
+void FixWallPolygon::build_sides()
+{
+  const double two_pi = 6.283185307179586;
+  ax.clear();
+  az.clear();
+  bx.clear();
+  bz.clear();
+  if (pad == 0.0) {
+    for (int k = 0; k < nseg; k++) {
+      const double t0 = phase + two_pi * k / nseg, t1 = phase + two_pi * (k + 1) / nseg;
+      ax.push_back(radius * sin(t0));
+      az.push_back(radius * cos(t0));
+      bx.push_back(radius * sin(t1));
+      bz.push_back(radius * cos(t1));
+    }
+    return;
+  }
+  // the half with sin t >= 0 moved by +W/2, the other by -W/2; the two joins are the flat faces
+  std::vector<double> vx, vz_;
+  for (int k = 0; k <= nseg / 2; k++) {
+    const double t = phase + two_pi * k / nseg;
+    vx.push_back(0.5 * pad + radius * sin(t));
+    vz_.push_back(radius * cos(t));
+  }
+  for (int k = nseg / 2; k <= nseg; k++) {
+    const double t = phase + two_pi * k / nseg;
+    vx.push_back(-0.5 * pad + radius * sin(t));
+    vz_.push_back(radius * cos(t));
+  }
+  const int nv = vx.size();
+  for (int k = 0; k < nv; k++) {
+    const int j = (k + 1) % nv;
+    if (vx[k] == vx[j] && vz_[k] == vz_[j]) continue;
+    ax.push_back(vx[k]);
+    az.push_back(vz_[k]);
+    bx.push_back(vx[j]);
+    bz.push_back(vz_[j]);
+  }
+}
+
 bool FixWallPolygon::inside_polygon(double px, double pz, double zc) const
 {
   // the vertices turn clockwise in the x-z plane (x right, z up): the inside of
   // every edge is where (p - a) x e > 0
-  const double two_pi = 6.283185307179586;
-  for (int k = 0; k < nseg; k++) {
-    const double t0 = phase + two_pi * k / nseg, t1 = phase + two_pi * (k + 1) / nseg;
-    const double ax = xc + radius * sin(t0), az = zc + radius * cos(t0);
-    const double ex = xc + radius * sin(t1) - ax, ez = zc + radius * cos(t1) - az;
-    if ((px - ax) * ez - (pz - az) * ex < 0) return false;
+  for (size_t k = 0; k < ax.size(); k++) {
+    const double x0 = xc + ax[k], z0 = zc + az[k];
+    const double ex = xc + bx[k] - x0, ez = zc + bz[k] - z0;
+    if ((px - x0) * ez - (pz - z0) * ex < 0) return false;
   }
   return true;
 }
@@ -153,15 +263,13 @@ void FixWallPolygon::prism_contact(int i, double zc)
   const double px = x[i][0], pz = x[i][2];
   // nearest point of the polygon boundary, and whether the centre is inside
   double best = 1e300, qx = 0.0, qz = 0.0;
-  const double two_pi = 6.283185307179586;
-  for (int k = 0; k < nseg; k++) {
-    const double t0 = phase + two_pi * k / nseg, t1 = phase + two_pi * (k + 1) / nseg;
-    const double ax = xc + radius * sin(t0), az = zc + radius * cos(t0);
-    const double bx = xc + radius * sin(t1), bz = zc + radius * cos(t1);
-    const double ex = bx - ax, ez = bz - az;
-    double t = ((px - ax) * ex + (pz - az) * ez) / (ex * ex + ez * ez);
+  for (size_t k = 0; k < ax.size(); k++) {
+    const double x0 = xc + ax[k], z0 = zc + az[k];
+    const double x1 = xc + bx[k], z1 = zc + bz[k];
+    const double ex = x1 - x0, ez = z1 - z0;
+    double t = ((px - x0) * ex + (pz - z0) * ez) / (ex * ex + ez * ez);
     t = t < 0 ? 0 : (t > 1 ? 1 : t);
-    const double cx = ax + t * ex, cz = az + t * ez;
+    const double cx = x0 + t * ex, cz = z0 + t * ez;
     const double d2 = (px - cx) * (px - cx) + (pz - cz) * (pz - cz);
     if (d2 < best) {
       best = d2;
@@ -226,18 +334,16 @@ void FixWallPolygon::facet_contacts(int i, double zc)
     error->one(FLERR, "fix eild/wall/polygon: a sphere centre is inside loader {} (unstable run?)", id);
   double *st = state[i];
   bool touched[NSLOT] = {false, false, false, false};
-  const double two_pi = 6.283185307179586;
-  for (int k = 0; k < nseg; k++) {
-    const double t0 = phase + two_pi * k / nseg, t1 = phase + two_pi * (k + 1) / nseg;
-    const double ax = xc + radius * sin(t0), az = zc + radius * cos(t0);
-    const double bx = xc + radius * sin(t1), bz = zc + radius * cos(t1);
+  for (size_t k = 0; k < ax.size(); k++) {
+    const double x0 = xc + ax[k], z0 = zc + az[k];
+    const double x1 = xc + bx[k], z1 = zc + bz[k];
     // cheap rejection: the sphere is farther from the side's line segment than its radius
-    const double ex = bx - ax, ez = bz - az;
-    double t = ((x[i][0] - ax) * ex + (x[i][2] - az) * ez) / (ex * ex + ez * ez);
+    const double ex = x1 - x0, ez = z1 - z0;
+    double t = ((x[i][0] - x0) * ex + (x[i][2] - z0) * ez) / (ex * ex + ez * ez);
     t = t < 0 ? 0 : (t > 1 ? 1 : t);
-    const double sx = x[i][0] - ax - t * ex, sz = x[i][2] - az - t * ez;
+    const double sx = x[i][0] - x0 - t * ex, sz = x[i][2] - z0 - t * ez;
     if (sx * sx + sz * sz >= ri * ri) continue;
-    const double a_hi[3] = {ax, yhi, az}, a_lo[3] = {ax, ylo, az}, b_lo[3] = {bx, ylo, bz}, b_hi[3] = {bx, yhi, bz};
+    const double a_hi[3] = {x0, yhi, z0}, a_lo[3] = {x0, ylo, z0}, b_lo[3] = {x1, ylo, z1}, b_hi[3] = {x1, yhi, z1};
     // Yade's split of the side (walls.txt of the reference runs): the diagonal joins k at ylo and k+1 at yhi
     const double *tri[2][3] = {{b_hi, b_lo, a_lo}, {a_lo, a_hi, b_hi}};
     for (int h = 0; h < 2; h++) {
@@ -246,7 +352,7 @@ void FixWallPolygon::facet_contacts(int i, double zc)
       const double d[3] = {x[i][0] - q[0], x[i][1] - q[1], x[i][2] - q[2]};
       const double dist = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
       if (dist >= ri || dist == 0.0) continue;
-      const double fid = 2.0 * k + h + 1.0;
+      const double fid = 2.0 * static_cast<double>(k) + h + 1.0;
       int s = 0;
       while (s < NSLOT && st[s * SLOT + ID] != fid) s++;
       bool fresh = false;
@@ -325,6 +431,7 @@ void FixWallPolygon::apply(int i, double *slot, bool fresh, const double *n, dou
 
 double FixWallPolygon::compute_vector(int n)
 {
+  if (n == 3) return offset;
   if (force_flag == 0) {
     MPI_Allreduce(wallforce, wallforce_all, 3, MPI_DOUBLE, MPI_SUM, world);
     force_flag = 1;

@@ -4,6 +4,8 @@
 
 #include "fix.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixWallPolygon : public Fix {
@@ -14,7 +16,10 @@ class FixWallPolygon : public Fix {
   void init() override;
   void setup(int) override;
   void post_force(int) override;
+  void end_of_step() override;
   double compute_vector(int) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
 
   void grow_arrays(int) override;
   void copy_arrays(int, int, int) override;
@@ -34,6 +39,17 @@ class FixWallPolygon : public Fix {
   static constexpr int NSTATE = NSLOT * SLOT;
   double xc, zc0, radius, phase, ylo, yhi, vz;
   int nseg, facets;
+  // support engagement (the author's ensureBlockEngagement): the prism moves along z at
+  // vmax (P/2 - R)/(P/2), P the load on the piston fix, R this prism's reaction
+  int engage;
+  char *id_piston;
+  Fix *piston;
+  double vmax, offset, vengage;
+  // the polygon's sides as offsets from the axis, clockwise in the x-z plane: side k runs from
+  // (ax[k], az[k]) to (bx[k], bz[k])
+  double pad;
+  std::vector<double> ax, az, bx, bz;
+  void build_sides();
   double ew, nuw, es, nus, tanphi;
   double **state;
   double wallforce[3], wallforce_all[3];
