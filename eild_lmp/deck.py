@@ -42,6 +42,8 @@ from .specimen import Specimen
 SPHERE_TYPE = 1
 #: a strength no bond reaches (bpm/rotational needs finite torque limits)
 HUGE = 1e30
+#: checkpoints fall on multiples of this many steps, where the neighbour lists are built anyway
+CHECKPOINT_GRAIN = 1000
 #: where setup.lmp's system part ends and its run part (loaders, integration, outputs) begins
 RUN_PART_MARK = "# ==== run part: everything below is also in resume.lmp"
 
@@ -174,20 +176,24 @@ def _loader_section(plan: RunPlan) -> str:
     g = plan.geometry
     head = (f"# ---- loaders along y, radius {g.loader_radius * 1e3:.6g} mm, just touching the beam; span "
             f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s from step 0.\n")
+    common = (f"{_g(g.loader_radius)} {g.segments or 4} 0.0 {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
+              f"{_g(plan.wall_poisson)} {_g(plan.young)} {_g(plan.poisson)} {_g(plan.wall_mu)}")
     if g.shape == "polygon":
-        common = (f"{_g(g.loader_radius)} {g.segments} 0.0 {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
-                  f"{_g(plan.wall_poisson)} {_g(plan.young)} {_g(plan.poisson)} {_g(plan.wall_mu)}")
         # one contact per triangular facet (Yade) or one per prism
-        facets = " facets" if plan.loader_facets else ""
-        engage = f" engage w_pist {_g(plan.engagement_velocity)}" if plan.engagement_velocity else ""
-        pad = f" pad {_g(g.pad)}" if g.pad else ""
-        return head + f"""\
-# {g.segments}-sided prisms with Yade's sphere-facet contact law (fix eild/wall/polygon, plugin),
-# {"one contact per triangular facet, as Yade" if plan.loader_facets else "one contact per prism"}
+        shape = " facets" if plan.loader_facets else ""
+        shape += f" pad {_g(g.pad)}" if g.pad else ""
+        what = (f"{g.segments}-sided prisms" + (f" with flat bearing faces {g.pad * 1e3:.6g} mm wide" if g.pad else "")
+                + (", one contact per triangular facet as Yade" if plan.loader_facets else ", one contact per prism"))
+    else:
+        shape = " circle"
+        what = "smooth cylinders, one contact per sphere"
+    engage = f" engage w_pist {_g(plan.engagement_velocity)}" if plan.engagement_velocity else ""
+    return head + f"""\
+# {what}, with Yade's sphere-facet contact law (fix eild/wall/polygon of the plugin)
 variable        pz equal -{_g(plan.piston_velocity)}*step*dt
-fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static{facets}{pad}{engage}
-fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static{facets}{pad}{engage}
-fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}{facets}{pad}
+fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static{shape}{engage}
+fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static{shape}{engage}
+fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}{shape}
 # load = force of the spheres on the piston (+z); reactions = force of the supports on the beam
 variable        pload equal f_w_pist[3]
 variable        s1 equal -f_w_sup1[3]
@@ -197,27 +203,6 @@ variable        s2 equal -f_w_sup2[3]
 # towards the beam while it carries less than half the load; the deflection adds their mean travel
 variable        supdz equal 0.5*(f_w_sup1[4]+f_w_sup2[4])
 """ if plan.engagement_velocity else "")
-    wall = (
-        f"granular hooke {_g(plan.wall_kn)} 0.0 tangential linear_history "
-        f"{_g(plan.wall_kt)} 0.0 {_g(plan.wall_mu)} damping mass_velocity"
-    )
-    return head + f"""\
-variable        pz equal -{_g(plan.piston_velocity)}*step*dt
-region          sup1 cylinder y {_g(g.support_x[0])} {_g(g.support_z[0])} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out units box
-region          sup2 cylinder y {_g(g.support_x[1])} {_g(g.support_z[1])} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out units box
-region          pist cylinder y {_g(g.piston_x)} {_g(g.piston_z)} {_g(g.loader_radius)} {_g(g.y_lo)} {_g(g.y_hi)} side out move NULL NULL v_pz units box
-fix             w_sup1 all wall/gran/region {wall} region sup1 contacts
-fix             w_sup2 all wall/gran/region {wall} region sup2 contacts
-fix             w_pist all wall/gran/region {wall} region pist contacts
-# load = force of the spheres on the piston (+z); the `contacts` columns hold the force of each
-# wall on its sphere, hence the signs
-compute         pload_c all reduce sum f_w_pist[4]
-compute         s1_c all reduce sum f_w_sup1[4]
-compute         s2_c all reduce sum f_w_sup2[4]
-variable        pload equal -c_pload_c
-variable        s1 equal c_s1_c
-variable        s2 equal c_s2_c
-"""
 
 
 def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
@@ -226,14 +211,13 @@ def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
     re = plan.record_every
     n_bonds = specimen.n_bonds
     jcfpm = plan.bond_law == "jcfpm"
-    plugin = ""
-    if jcfpm or g.shape == "polygon":
-        from .jcfpm_plugin import plugin_path
+    # the loaders are the plugin's (fix eild/wall/polygon), whatever the bond law
+    from .jcfpm_plugin import plugin_path
 
-        plugin = (
-            f"variable        plugin index {plugin_path()}\n"
-            "plugin          load ${plugin}\n"
-        )
+    plugin = (
+        f"variable        plugin index {plugin_path()}\n"
+        "plugin          load ${plugin}\n"
+    )
     if jcfpm:
         newton = "# bonds and pairs newton on: each bond is computed once, by the rank owning its first atom\nnewton          on"
         special = ("# bonded pairs never meet through the pair style: a broken jcfpm bond is itself the contact\n"
@@ -250,6 +234,10 @@ def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
         counts = (f"compute         nbond all nbond/atom\ncompute         nbsum all reduce sum c_nbond\n"
                   f"variable        broken equal {n_bonds}-c_nbsum/2")
         rec_extra, rec_title = "", ""
+    carry = ("# ---- the forces of the last step carried over a new run command (a checkpoint, the post-peak\n"
+             "# steps, a resume), and neighbour lists built at every checkpoint step, so that splitting the run\n"
+             "# there changes nothing; it must be the last fix defined\n"
+             f"fix             carry all eild/carry rebuild {CHECKPOINT_GRAIN}\n")
     return f"""\
 # eild-lmp {__version__}: deck of scene '{scene.name}', written {_dt.datetime.now().isoformat(timespec='seconds')}
 # {scene.description}
@@ -264,7 +252,10 @@ units           si
 dimension       3
 boundary        f f f
 atom_style      bpm/sphere
-atom_modify     map array
+# no atom sorting: the packing is written in spatial order and a bonded solid barely moves, and a
+# sort at the start of every run command (a checkpoint, the post-peak steps, a resumed run) would
+# change the order forces are summed in
+atom_modify     map array sort 0 0.0
 {newton}
 comm_modify     vel yes cutoff {_g(plan.comm_cutoff)}
 {special}
@@ -308,6 +299,7 @@ variable        abort internal 0
 variable        stopnow equal (f_persist>0.999)||(v_abort>0)
 fix             halt all halt {re} v_stopnow > 0.5 error continue message yes
 
+{carry}
 thermo          {max(re, 1000)}
 thermo_style    custom step time v_defl v_load v_broken ke
 thermo_modify   lost error norm no flush yes

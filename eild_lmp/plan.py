@@ -50,8 +50,8 @@ class RunPlan:
         Neighbour skin and ghost cutoff [m].
     contact_kn, contact_kt, contact_mu : float
         Sphere-sphere contact (after breakage or between unbonded spheres).
-    wall_kn, wall_kt, wall_mu : float
-        Sphere-loader contact.
+    wall_mu : float
+        Sphere-loader friction coefficient (the walls' stiffness follows from E and nu of both).
     damping : float
         Local (Cundall) damping.
     vp : float
@@ -93,8 +93,6 @@ class RunPlan:
     contact_kn: float
     contact_kt: float
     contact_mu: float
-    wall_kn: float
-    wall_kt: float
     wall_mu: float
     damping: float
     vp: float
@@ -177,14 +175,9 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     r_mean = float(rc.mean())
     kn_c = young * r_mean
     mu = math.tan(math.radians(mat.friction_deg))
-    # sphere-loader contact as Yade's facet contact (refR1 = 2R, refR2 = R)
+    # sphere-loader contact as Yade's facet contact: the plugin's walls take E and nu of both sides
     e_w, nu_w = load.wall_young_GPa * 1e9, load.wall_poisson
     nu_s = mat.ks_over_kn
-    kw = 2 * e_w * 2 * r_mean * young * r_mean / (e_w * 2 * r_mean + young * r_mean)
-    ktw = (
-        2 * e_w * 2 * r_mean * nu_w * young * r_mean * nu_s
-        / (e_w * 2 * r_mean * nu_w + young * r_mean * nu_s)
-    )
     mu_w = math.tan(math.radians(min(load.wall_friction_deg, mat.friction_deg)))
 
     lo, hi = specimen.packing.aabb()
@@ -214,8 +207,6 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         contact_kn=float(kn_c),
         contact_kt=float(mat.ks_over_kn * kn_c),
         contact_mu=float(mu),
-        wall_kn=float(kw),
-        wall_kt=float(ktw),
         wall_mu=float(mu_w),
         damping=float(sol.damping),
         vp=float(vp),

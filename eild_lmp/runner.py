@@ -66,6 +66,20 @@ def _collective(fn, comm):
     return comm.bcast(result, root=0)
 
 
+def check_checkpoint_interval(every: int | None) -> None:
+    """A checkpoint interval is a positive multiple of the deck's neighbour-build grain.
+
+    The deck builds its neighbour lists at every multiple of
+    :data:`eild_lmp.deck.CHECKPOINT_GRAIN` steps; a run split there (and
+    resumed there) sees the lists the unsplit run saw, so its outputs are the
+    same to the last bit (1 rank).
+    """
+    from .deck import CHECKPOINT_GRAIN
+
+    if every is not None and (every <= 0 or every % CHECKPOINT_GRAIN):
+        raise InputError(f"--checkpoint-every must be a positive multiple of {CHECKPOINT_GRAIN} steps, got {every}")
+
+
 def write_outputs_of_specimen(rd: RunDirectory, scene: Scene, specimen: Specimen, plan: RunPlan) -> DeckFiles:
     """The inputs part of a run directory: scene, particles, bonds, deck."""
     write_scene(rd.scene, scene)
@@ -193,8 +207,7 @@ def run_scene(
     """
     t_start = time.perf_counter()
     comm = comm if comm is not None else rt.comm()
-    if checkpoint_every is not None and checkpoint_every <= 0:
-        raise InputError(f"--checkpoint-every must be > 0, got {checkpoint_every}")
+    check_checkpoint_interval(checkpoint_every)
     rd = _collective(lambda: prepare_output(out, force), comm)
 
     def build():
@@ -225,6 +238,7 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
 
     t_start = time.perf_counter()
     comm = comm if comm is not None else rt.comm()
+    check_checkpoint_interval(checkpoint_every)
     rd = RunDirectory(run_dir)
 
     def load():
@@ -267,13 +281,11 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     guard_every = 1 if plan.dt > plan.dt_critical else plan.record_every
     per_step = plan.bond_law == "bpm_rotational" or plan.ae_enabled or guard_every == 1
     every = 1 if per_step else plan.record_every
-    variables = {"brk_every": every}
-    if plan.bond_law == "jcfpm":
-        from .jcfpm_plugin import plugin_path
+    from .jcfpm_plugin import plugin_path
 
-        # the installed library, whatever the deck recorded: the AE detector calls into the
-        # same file, and a resumed run uses the current bond law as it uses the current Python
-        variables["plugin"] = plugin_path()
+    # the installed library, whatever the deck recorded: the AE detector calls into the
+    # same file, and a resumed run uses the current bond law as it uses the current Python
+    variables = {"brk_every": every, "plugin": plugin_path()}
     log = rd.log
     if resume:
         variables["restart"] = resume["restart"]

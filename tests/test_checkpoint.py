@@ -1,5 +1,6 @@
-"""Checkpoint and resume: a run killed with SIGKILL and resumed gives the same files
-as the same run left alone (same checkpoint interval, same rank count)."""
+"""Checkpoint and resume: on one rank a run with checkpoints, and one killed with SIGKILL and
+resumed, give the same files as the same run without checkpoints; on two ranks a killed and
+resumed run gives the files of the run left alone with the same checkpoint interval."""
 
 import json
 import os
@@ -56,6 +57,12 @@ def test_killed_run_resumes_to_identical_outputs(tmp_path, law, ae_mode, ranks):
     scene = scene_variant(tmp_path, {"solver": {"bond_law": law}, "ae": {"mode": ae_mode}}, f"small_{law}")
     ref = tmp_path / "ref"
     run_cli("run", scene, "--out", ref, "--no-progress", "--checkpoint-every", EVERY, ranks=ranks)
+    if ranks == 1 and law == "jcfpm":
+        # checkpointing is invisible: the same files as the run without checkpoints
+        plain = tmp_path / "plain"
+        run_cli("run", scene, "--out", plain, "--no-progress")
+        for f in ("load.csv", "breaks.csv", "ae_events.csv", "bonds.csv"):
+            assert (plain / f).read_bytes() == (ref / f).read_bytes(), f
 
     out = tmp_path / "killed"
     killed_at = _run_and_kill(scene, out, ranks=ranks)
@@ -82,7 +89,8 @@ def test_resume_without_checkpoint_is_refused(tmp_path):
     assert proc.returncode == 2 and "no checkpoint" in proc.stderr
 
 
-def test_checkpoint_every_must_be_positive(tmp_path):
-    proc = run_cli("run", SMALL_SCENE, "--out", tmp_path / "x", "--checkpoint-every", 0, check=False)
-    assert proc.returncode == 2 and "checkpoint-every" in proc.stderr
+@pytest.mark.parametrize("every", [0, 1500])
+def test_checkpoint_every_must_be_a_positive_multiple_of_the_grain(tmp_path, every):
+    proc = run_cli("run", SMALL_SCENE, "--out", tmp_path / "x", "--checkpoint-every", every, check=False)
+    assert proc.returncode == 2 and "checkpoint-every" in proc.stderr and "1000" in proc.stderr
     assert not (tmp_path / "x").exists()

@@ -54,7 +54,8 @@ def test_deck_is_human_readable(deck):
     setup = (deck / "deck" / "setup.lmp").read_text()
     main = (deck / "deck" / "in.eild").read_text()
     assert "bpm/rotational smooth no" in setup and "damping/cundall 0.2 0.2" in setup
-    assert "plugin" not in setup  # the stock law needs no plugin
+    # the stock bond law with the plugin's loaders (smooth cylinders here) and its force carry
+    assert "eild/wall/polygon" in setup and " circle" in setup and "eild/carry" in setup
     assert "include         ${deckdir}/setup.lmp" in main and "run " in main
     coeff_lines = [l for l in (deck / "deck" / "bond_coeffs.lmp").read_text().splitlines() if l.startswith("bond_coeff")]
     spec_bonds = sum(1 for _ in open(deck / "bonds.csv")) - 1

@@ -1,5 +1,5 @@
 /* eild-lmp: fix ID group eild/wall/polygon xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi static|vz V [facets]
-              [engage PISTON_FIX VMAX] [pad W]
+              [engage PISTON_FIX VMAX] [pad W] [circle]
 
    A regular prism with nseg sides along y, its axis at (xc, zc) in the x-z
    plane, vertices at (xc + R sin(t_k), zc + R cos(t_k)), t_k = phase + 2 pi k /
@@ -40,7 +40,11 @@
    two copies of the polygon W apart along x, i.e. flat faces of width W at
    its top and bottom (where a vertex pointed at the beam) and the polygon's
    halves as rounded ends, so that the spheres under it are pushed straight
-   along z. */
+   along z.
+
+   With `circle` the loader is a smooth cylinder of radius R (nseg and pad
+   unused): one contact per sphere at the nearest point of the circle, with
+   the same contact law. */
 
 #include "fix_wall_polygon.h"
 
@@ -80,6 +84,7 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
   vz = 0.0;
   facets = 0;
   pad = 0.0;
+  circle = 0;
   int iarg = 15;
   if (strcmp(arg[iarg], "static") == 0) {
     iarg += 1;
@@ -92,6 +97,8 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
   for (; iarg < narg; iarg++) {
     if (strcmp(arg[iarg], "facets") == 0) {
       facets = 1;
+    } else if (strcmp(arg[iarg], "circle") == 0) {
+      circle = 1;
     } else if (strcmp(arg[iarg], "pad") == 0 && iarg + 1 < narg) {
       pad = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       iarg += 1;
@@ -109,6 +116,8 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "fix eild/wall/polygon: engage needs a static prism and VMAX > 0");
   if (pad < 0.0 || (pad > 0.0 && nseg % 2))
     error->all(FLERR, "fix eild/wall/polygon: pad needs W >= 0 and an even number of sides");
+  if (circle && (facets || pad > 0.0))
+    error->all(FLERR, "fix eild/wall/polygon: a circle has no facets and no pad");
   build_sides();
   vector_flag = 1;
   size_vector = 4;
@@ -161,10 +170,10 @@ void FixWallPolygon::end_of_step()
 void FixWallPolygon::write_restart(FILE *fp)
 {
   if (comm->me != 0) return;
-  const int n = 2;
   const double list[2] = {offset, vengage};
-  fwrite(&n, sizeof(int), 1, fp);
-  fwrite(list, sizeof(double), n, fp);
+  const int size = sizeof(list);    // LAMMPS reads the size in bytes first
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 2, fp);
 }
 
 void FixWallPolygon::restart(char *buf)
@@ -197,7 +206,9 @@ void FixWallPolygon::post_force(int /*vflag*/)
       for (int s = 0; s < NSLOT; s++) state[i][s * SLOT + ID] = 0.0;
       continue;
     }
-    if (facets)
+    if (circle)
+      circle_contact(i, zc);
+    else if (facets)
       facet_contacts(i, zc);
     else
       prism_contact(i, zc);
@@ -286,6 +297,26 @@ void FixWallPolygon::prism_contact(int i, double zc)
     return;
   }
   const double n[3] = {(px - qx) / dist, 0.0, (pz - qz) / dist};    // from the wall to the sphere
+  const bool fresh = slot[ID] == 0.0;
+  slot[ID] = 1.0;
+  apply(i, slot, fresh, n, ri - dist);
+}
+
+void FixWallPolygon::circle_contact(int i, double zc)
+{
+  double **x = atom->x;
+  const double ri = atom->radius[i];
+  const double dx = x[i][0] - xc, dz = x[i][2] - zc;
+  const double rho = sqrt(dx * dx + dz * dz);
+  if (rho < radius)
+    error->one(FLERR, "fix eild/wall/polygon: a sphere centre is inside loader {} (unstable run?)", id);
+  double *slot = state[i];
+  const double dist = rho - radius;
+  if (dist >= ri || rho == 0.0) {
+    slot[ID] = 0.0;
+    return;
+  }
+  const double n[3] = {dx / rho, 0.0, dz / rho};    // from the wall to the sphere
   const bool fresh = slot[ID] == 0.0;
   slot[ID] = 1.0;
   apply(i, slot, fresh, n, ri - dist);
@@ -413,6 +444,15 @@ void FixWallPolygon::apply(int i, double *slot, bool fresh, const double *n, dou
     for (int k = 0; k < 3; k++) fs[k] -= ks * (vr[k] - vn * n[k]) * update->dt;
   const double fn = kn * pen;
   const double fsmax = fn * tanphi;
+  // in setup the stored shear force is only read: capping it again could move it by a rounding
+  // step, and a run split in two would then depart from the unsplit one
+  double fsetup[3];
+  if (!advance && !fresh) {
+    fsetup[0] = fs[0];
+    fsetup[1] = fs[1];
+    fsetup[2] = fs[2];
+    fs = fsetup;
+  }
   const double fsmag = sqrt(fs[0] * fs[0] + fs[1] * fs[1] + fs[2] * fs[2]);
   if (fsmag > fsmax && fsmag > 0) {
     const double sc = fsmax / fsmag;

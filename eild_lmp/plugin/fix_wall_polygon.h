@@ -56,6 +56,8 @@ class FixWallPolygon : public Fix {
   int nsum, force_flag;
   bool inside_polygon(double px, double pz, double zc) const;
   void prism_contact(int i, double zc);
+  void circle_contact(int i, double zc);
+  int circle;    // a smooth cylinder of radius R instead of the polygon
   void facet_contacts(int i, double zc);
   void apply(int i, double *slot, bool fresh, const double *n, double pen);
 };

@@ -1,5 +1,6 @@
-/* eild-lmp: registers bond_style jcfpm, its helper fixes, the AE energy fix and the polygon wall with LAMMPS (plugin load). */
+/* eild-lmp: registers bond_style jcfpm, its helper fixes, the AE energy fix, the polygon wall and the force carry with LAMMPS (plugin load). */
 #include "bond_jcfpm.h"
+#include "fix_carry.h"
 #include "fix_jcfpm_ae.h"
 #include "fix_jcfpm_breaks.h"
 #include "fix_jcfpm_state.h"
@@ -51,6 +52,10 @@ static Fix *wall_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixWallPolygon(lmp, argc, argv);
 }
+static Fix *carry_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixCarry(lmp, argc, argv);
+}
 
 extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
 {
@@ -85,5 +90,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "eild/wall/polygon";
   plugin.info = "eild-lmp: polygonal prism loader with Yade's sphere-facet contact law";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &wall_creator;
+  (*reg)(&plugin, lmp);
+
+  plugin.name = "eild/carry";
+  plugin.info = "eild-lmp: forces and torques of the last step carried into the next run command";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &carry_creator;
   (*reg)(&plugin, lmp);
 }

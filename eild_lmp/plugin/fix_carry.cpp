@@ -1,0 +1,149 @@
+/* eild-lmp: fix ID all eild/carry [rebuild K]
+
+   A run split into several run commands (a checkpoint, the post-peak steps, a
+   resumed run from a restart file) evaluates the forces of its first step
+   again in setup, with the full-step velocities: velocity-dependent forces
+   (the contact damping, the local damping's sign) then differ in the last
+   bits from the ones the step itself used, and a three-point bending test,
+   chaotic near its peak, departs from the unsplit run. This fix keeps every
+   atom's force and torque at the end of each step (after the integrator:
+   what the next step starts from) and puts them back at the end of the setup
+   of the next run command, so the split is invisible. It must be the last
+   fix that changes forces in setup (eild-lmp's decks define it last); it
+   moves with its atoms and travels in restart files. An atom without a
+   stored step (the first run) keeps the setup's forces.
+
+   The setup of a run command also builds the neighbour lists anew, and the
+   order of a list depends on the bins the atoms sit in when it is built.
+   With `rebuild K` the lists are also built at every multiple of K steps, so
+   a run that starts at such a step (eild-lmp checkpoints only there) builds
+   the lists the unsplit run built at that step, from the same positions. */
+
+#include "fix_carry.h"
+
+#include "atom.h"
+#include "error.h"
+#include "memory.h"
+#include "update.h"
+#include "utils.h"
+
+#include <cstring>
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+FixCarry::FixCarry(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg), state(nullptr), rebuild(0)
+{
+  if (narg == 5 && strcmp(arg[3], "rebuild") == 0)
+    rebuild = utils::bnumeric(FLERR, arg[4], false, lmp);
+  else if (narg != 3)
+    error->all(FLERR, "fix eild/carry: expected no arguments or rebuild K");
+  if (rebuild < 0) error->all(FLERR, "fix eild/carry: rebuild K needs K >= 0");
+  force_reneighbor = rebuild > 0 ? 1 : 0;
+  next_reneighbor = -1;
+  if (!atom->torque_flag) error->all(FLERR, "fix eild/carry needs atoms with torques");
+  nevery = 1;
+  restart_peratom = 1;
+  FixCarry::grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nmax; i++) set_arrays(i);
+}
+
+FixCarry::~FixCarry()
+{
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(state);
+}
+
+int FixCarry::setmask()
+{
+  return END_OF_STEP;
+}
+
+void FixCarry::schedule()
+{
+  if (rebuild > 0) next_reneighbor = (update->ntimestep / rebuild + 1) * rebuild;
+}
+
+void FixCarry::init()
+{
+  schedule();
+}
+
+void FixCarry::setup(int /*vflag*/)
+{
+  double **f = atom->f, **torque = atom->torque;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (state[i][VALID] == 0.0) continue;
+    f[i][0] = state[i][FX];
+    f[i][1] = state[i][FY];
+    f[i][2] = state[i][FZ];
+    torque[i][0] = state[i][TX];
+    torque[i][1] = state[i][TY];
+    torque[i][2] = state[i][TZ];
+  }
+}
+
+void FixCarry::end_of_step()
+{
+  double **f = atom->f, **torque = atom->torque;
+  for (int i = 0; i < atom->nlocal; i++) {
+    state[i][FX] = f[i][0];
+    state[i][FY] = f[i][1];
+    state[i][FZ] = f[i][2];
+    state[i][TX] = torque[i][0];
+    state[i][TY] = torque[i][1];
+    state[i][TZ] = torque[i][2];
+    state[i][VALID] = 1.0;
+  }
+  schedule();
+}
+
+void FixCarry::grow_arrays(int nmax)
+{
+  memory->grow(state, nmax, NSTATE, "eild/carry:state");
+}
+
+void FixCarry::copy_arrays(int i, int j, int)
+{
+  memcpy(state[j], state[i], sizeof(double) * NSTATE);
+}
+
+void FixCarry::set_arrays(int i)
+{
+  for (int k = 0; k < NSTATE; k++) state[i][k] = 0.0;
+}
+
+int FixCarry::pack_exchange(int i, double *buf)
+{
+  memcpy(buf, state[i], sizeof(double) * NSTATE);
+  return NSTATE;
+}
+
+int FixCarry::unpack_exchange(int nlocal, double *buf)
+{
+  memcpy(state[nlocal], buf, sizeof(double) * NSTATE);
+  return NSTATE;
+}
+
+int FixCarry::pack_restart(int i, double *buf)
+{
+  buf[0] = NSTATE + 1;
+  memcpy(buf + 1, state[i], sizeof(double) * NSTATE);
+  return NSTATE + 1;
+}
+
+void FixCarry::unpack_restart(int nlocal, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  memcpy(state[nlocal], &extra[nlocal][m + 1], sizeof(double) * NSTATE);
+}
+
+double FixCarry::memory_usage()
+{
+  return (double) atom->nmax * NSTATE * sizeof(double);
+}
