@@ -6,7 +6,7 @@ BIN = $(VENV)/bin
 .PHONY: setup demo test test-all clean
 
 # the jcfpm plugin is compiled at install: reinstall when its sources change
-$(BIN)/.installed: pyproject.toml setup.py $(wildcard eild_lmp/plugin/*.cpp eild_lmp/plugin/*.h)
+$(BIN)/.installed: pyproject.toml setup.py $(wildcard eild_lmp/lammps/plugin_src/*.cpp eild_lmp/lammps/plugin_src/*.h)
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e ".[test]"

@@ -56,12 +56,12 @@ def main() -> None:
     ap.add_argument("--scene", default=str(ROOT / "inputs" / "three_point_bending_medium.toml"))
     ap.add_argument("--steps", type=int, default=3000)
     args = ap.parse_args()
-    from eild_lmp import lammps_runtime as rt
-    from eild_lmp.plan import make_plan
-    from eild_lmp.runner import write_outputs_of_specimen
-    from eild_lmp.rundir import RunDirectory
+    from eild_lmp.lammps import runtime as rt
+    from eild_lmp.model.plan import make_plan
+    from eild_lmp.run.runner import write_outputs_of_specimen
+    from eild_lmp.run.rundir import RunDirectory
     from eild_lmp.scene import load_scene
-    from eild_lmp.specimen import build_specimen
+    from eild_lmp.model.specimen import build_specimen
 
     tmp = Path(tempfile.mkdtemp(prefix="eild_kernel_"))
     base = load_scene(args.scene)

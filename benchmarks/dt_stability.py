@@ -2,7 +2,7 @@
 
     python benchmarks/dt_stability.py [--scene inputs/three_point_bending_small.toml] [--fractions 0.3,1,2,3]
 
-Runs the scene with dt = f x dt_crit (dt_crit: the smallest sqrt(m/K) of eild_lmp.timestep)
+Runs the scene with dt = f x dt_crit (dt_crit: the smallest sqrt(m/K) of eild_lmp.model.timestep)
 for each fraction f and prints, per run: completed or failed (and why, at which step), the
 peak load and its change from the smallest f, breaks, steps and wall time. The stability
 guard stops a run at the first non-finite value, runaway particle speed or (above the
@@ -28,9 +28,9 @@ def main() -> None:
     ap.add_argument("--fractions", default="0.1,0.2,0.3,0.5,0.7,0.9,1.0,1.2,1.5,2.0,3.0")
     ap.add_argument("--ranks", type=int, default=1)
     args = ap.parse_args()
-    from eild_lmp.plan import make_plan
+    from eild_lmp.model.plan import make_plan
     from eild_lmp.scene import load_scene
-    from eild_lmp.specimen import build_specimen
+    from eild_lmp.model.specimen import build_specimen
 
     base = load_scene(args.scene)
     plan = make_plan(base, build_specimen(base))

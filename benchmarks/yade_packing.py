@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from _common import ROOT, table
 
-from eild_lmp.packing import dense_random_packing, packing_statistics, read_packing_file, yade_like_packing
+from eild_lmp.model.packing import dense_random_packing, packing_statistics, read_packing_file, yade_like_packing
 
 REF = ROOT.parent / "shared" / "reference" / "yade"
 SIZES = {"small": (60e-3, 10e-3, 20e-3), "medium": (120e-3, 20e-3, 40e-3), "paper": (240e-3, 40e-3, 80e-3)}

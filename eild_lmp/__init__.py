@@ -18,9 +18,9 @@ if any(int(_os.environ.get(k, "1") or 1) > 1 for k in ("PMI_SIZE", "OMPI_COMM_WO
     for _k in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         _os.environ.setdefault(_k, "1")
 
-from .errors import EildError, InputError, OutputExistsError, RunFailedError  # noqa: E402
-from .scene import Scene, load_scene, scene_from_dict  # noqa: E402
-from .specimen import Specimen, build_specimen  # noqa: E402
+from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError  # noqa: E402
+from eild_lmp.scene import Scene, load_scene, scene_from_dict  # noqa: E402
+from eild_lmp.model.specimen import Specimen, build_specimen  # noqa: E402
 
 __all__ = [
     "__version__",

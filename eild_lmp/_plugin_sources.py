@@ -1,14 +1,37 @@
-"""Fingerprint of the jcfpm plugin's C++ sources (standard library only: setup.py loads this file).
+"""The jcfpm plugin's sources, their fingerprint and the one recipe that compiles them.
 
-The build records it next to the compiled library; a library whose recorded
-fingerprint differs from the sources beside it is stale (sources edited or
-updated since the build), and loading it would run an older bond law.
+Standard library only: ``setup.py`` loads this file by path in its build
+environment, where the package itself cannot be imported. ``eild-lmp plugin
+--build`` and the loader (:mod:`eild_lmp.lammps.plugin`) use the same names,
+so the plugin is built one way.
+
+The build records the fingerprint next to the compiled library; a library
+whose recorded fingerprint differs from the sources beside it is stale
+(sources edited or updated since the build), and loading it would run an
+older bond law.
 """
 
 import hashlib
+import importlib.metadata
+import importlib.util
 from pathlib import Path
 
-PLUGIN_DIR = Path(__file__).resolve().parent / "plugin"
+PACKAGE_DIR = Path(__file__).resolve().parent
+#: the C++ sources of the plugin
+PLUGIN_DIR = PACKAGE_DIR / "lammps" / "plugin_src"
+#: the pinned LAMMPS wheel and the version string its headers are built for
+LAMMPS_WHEEL = "lammps[mpi]==2025.7.22.4.0"
+LAMMPS_VERSION = "22 Jul 2025"
+#: preprocessor definitions and flags of the plugin build
+DEFINES = [("LAMMPS_SMALLBIG", None), ("LAMMPS_VERSION", f'"{LAMMPS_VERSION}"')]
+CXXFLAGS = ["-std=c++17", "-O3", "-Wall"]
+#: where the build writes its record (built or not, why, fingerprint)
+STATUS_FILE = PACKAGE_DIR / "_jcfpm_build.json"
+
+
+def sources(directory: Path = PLUGIN_DIR) -> list[Path]:
+    """The plugin's ``*.cpp`` files, sorted."""
+    return sorted(directory.glob("*.cpp"))
 
 
 def fingerprint(directory: Path = PLUGIN_DIR) -> str:
@@ -20,3 +43,44 @@ def fingerprint(directory: Path = PLUGIN_DIR) -> str:
         h.update(p.read_bytes())
         h.update(b"\0")
     return h.hexdigest()
+
+
+def mpich_file(name: str) -> Path | None:
+    """A file of the installed ``mpich`` wheel (``mpi.h``, ``libmpi.so.12``), or None."""
+    try:
+        files = importlib.metadata.files("mpich") or []
+    except importlib.metadata.PackageNotFoundError:
+        return None
+    for f in files:
+        if f.name == name:
+            path = Path(f.locate()).resolve()
+            if path.exists():
+                return path
+    return None
+
+
+def lammps_paths() -> tuple[list[str], list[str]]:
+    """Include and library directories of the installed lammps (and mpich) wheels.
+
+    Raises
+    ------
+    RuntimeError
+        The lammps wheel is not installed.
+    """
+    spec = importlib.util.find_spec("lammps")
+    if spec is None or not spec.submodule_search_locations:
+        raise RuntimeError("the lammps wheel is not installed")
+    lmp_dir = Path(list(spec.submodule_search_locations)[0])
+    includes = [str(lmp_dir / "include" / "lammps")]
+    mpi_h = mpich_file("mpi.h")
+    if mpi_h is not None:
+        includes.append(str(mpi_h.parent))
+    return includes, [str(lmp_dir)]
+
+
+def compile_command(cxx: str, out: Path) -> list[str]:
+    """The compiler call that builds the plugin into ``out`` (as setup.py's extension does)."""
+    includes, libdirs = lammps_paths()
+    defines = [f"-D{k}" if v is None else f"-D{k}={v}" for k, v in DEFINES]
+    return [cxx, *CXXFLAGS, "-fPIC", "-shared", *defines, *[f"-I{p}" for p in includes],
+            *map(str, sources()), *[f"-L{p}" for p in libdirs], "-llammps", "-o", str(out)]

@@ -9,15 +9,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import __version__
-from .errors import EildError, InputError, RunFailedError
+from eild_lmp import __version__
+from eild_lmp.errors import EildError, InputError, RunFailedError
 
 
 def _finish_run(summary: dict, run_dir, last_line: str) -> None:
     """On rank 0: the summary, the scene's automatic AE analysis (no LAMMPS needed), a last line."""
-    from . import lammps_runtime as rt
-    from .ae.analysis import analyze_after_run
-    from .runner import format_summary
+    from eild_lmp.lammps import runtime as rt
+    from eild_lmp.ae.analysis import analyze_after_run
+    from eild_lmp.run.runner import format_summary
 
     if rt.rank() != 0:
         return
@@ -39,8 +39,8 @@ def _print_ae(s: dict) -> None:
 
 
 def _cmd_run(args) -> int:
-    from .runner import run_scene
-    from .scene import load_scene
+    from eild_lmp.run.runner import run_scene
+    from eild_lmp.scene import load_scene
 
     scene = load_scene(args.scene)
     summary = run_scene(scene, args.out, force=args.force, progress=not args.no_progress,
@@ -50,7 +50,7 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_resume(args) -> int:
-    from .runner import resume_run
+    from eild_lmp.run.runner import resume_run
 
     summary = resume_run(args.run_dir, progress=not args.no_progress, checkpoint_every=args.checkpoint_every)
     _finish_run(summary, args.run_dir,
@@ -59,8 +59,8 @@ def _cmd_resume(args) -> int:
 
 
 def _cmd_study(args) -> int:
-    from . import lammps_runtime as rt
-    from .study import Study, run_study
+    from eild_lmp.lammps import runtime as rt
+    from eild_lmp.study.cases import Study, run_study
 
     study = Study(args.study_file, scale=args.scale, replicates=args.replicates, ranks_per_case=args.ranks_per_case)
     res = run_study(study, args.out, progress=not args.no_progress, retry_failed=args.retry_failed,
@@ -74,14 +74,14 @@ def _cmd_study(args) -> int:
 
 
 def _cmd_report(args) -> int:
-    from .report import write_report
+    from eild_lmp.study.report import write_report
 
     print(write_report(args.study_dir, yade_reference=args.yade_reference))
     return 0
 
 
 def _cmd_paraview(args) -> int:
-    from .paraview import export_paraview
+    from eild_lmp.viz.paraview import export_paraview
 
     out = export_paraview(args.run_dir, out=args.out, every=args.every, force=args.force)
     print(f"ParaView files in {out}: particles.pvd, broken_bonds.pvd, ae_events.pvd")
@@ -89,8 +89,8 @@ def _cmd_paraview(args) -> int:
 
 
 def _cmd_deck(args) -> int:
-    from .runner import write_deck_dir
-    from .scene import load_scene
+    from eild_lmp.run.runner import write_deck_dir
+    from eild_lmp.scene import load_scene
 
     scene = load_scene(args.scene)
     rd = write_deck_dir(scene, args.out, force=args.force)
@@ -99,7 +99,7 @@ def _cmd_deck(args) -> int:
 
 
 def _cmd_ae(args) -> int:
-    from .ae.analysis import AEAnalysis
+    from eild_lmp.ae.analysis import AEAnalysis
 
     a = AEAnalysis(args.run_dir, lam=args.lam, cluster=not args.no_cluster, log_base=args.log,
                    rupture_breaks=args.rupture_breaks).run()
@@ -114,8 +114,8 @@ def _cmd_ae_replay(args) -> int:
     import json
     from pathlib import Path
 
-    from .ae.replay import match_events, read_yade_moments, replay
-    from .rundir import write_csv, write_json
+    from eild_lmp.ae.replay import match_events, read_yade_moments, replay
+    from eild_lmp._io import write_csv, write_json
 
     out = Path(args.out)
     report_path = out.with_suffix(".match.json")
@@ -141,7 +141,7 @@ def _cmd_ae_replay(args) -> int:
 
 
 def _cmd_eild(args) -> int:
-    from .eild.pipeline import EildParameters, run_eild
+    from eild_lmp.image.pipeline import EildParameters, run_eild
 
     try:
         thr = args.threshold if args.threshold == "otsu" else float(args.threshold)
@@ -163,7 +163,7 @@ def _cmd_eild(args) -> int:
 def _cmd_weibull(args) -> int:
     import numpy as np
 
-    from .eild.weibull import fit_weibull
+    from eild_lmp.image.weibull import fit_weibull
 
     try:
         data = np.loadtxt(args.file, comments="#", delimiter=args.delimiter, ndmin=2, usecols=[args.column],
@@ -178,8 +178,8 @@ def _cmd_weibull(args) -> int:
 
 
 def _cmd_plot_heterogeneity(args) -> int:
-    from .heterogeneity_plots import heterogeneity_figures
-    from .scene import load_scene
+    from eild_lmp.viz.heterogeneity import heterogeneity_figures
+    from eild_lmp.scene import load_scene
 
     shapes = [float("inf") if s.strip().lower() == "inf" else float(s) for s in args.shapes.split(",")]
     for s_ in shapes:
@@ -321,7 +321,7 @@ def _say_error(text: str) -> None:
 
 
 def _cmd_plugin(args) -> int:
-    from . import jcfpm_plugin
+    from eild_lmp.lammps import plugin as jcfpm_plugin
 
     if args.build:
         path = jcfpm_plugin.build()

@@ -35,11 +35,9 @@ from pydantic import (
     model_validator,
 )
 
-from .errors import InputError
+from eild_lmp.errors import InputError
 
 Axis = Literal["height", "length", "depth"]
-#: internal axis index of each beam direction
-AXIS_INDEX = {"length": 0, "depth": 1, "height": 2}
 
 
 def _inf_or_positive(value: Any) -> Any:
@@ -201,7 +199,7 @@ class StopConfig(_Section):
 
 
 class ValidityConfig(_Section):
-    """When a three-point bending run counts as a valid flexural test (eild_lmp.validity)."""
+    """When a three-point bending run counts as a valid flexural test (eild_lmp.run.validity)."""
 
     midspan_min_fraction: Annotated[float, Field(ge=0, le=1)] = Field(
         0.8, description="least share of the post-peak breaks within H/2 of mid-span"

@@ -12,7 +12,7 @@ import typing
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
-from . import scene as sc
+from eild_lmp import scene as sc
 
 SECTIONS = [
     ("specimen", sc.SpecimenConfig),

@@ -3,7 +3,7 @@
 import pandas as pd
 import pytest
 
-from eild_lmp import jcfpm_plugin
+from eild_lmp.lammps import plugin as jcfpm_plugin
 from eild_lmp.errors import RunFailedError
 
 from .conftest import SMALL_SCENE
@@ -14,14 +14,14 @@ pytestmark = pytest.mark.skipif(not jcfpm_plugin.available(), reason="jcfpm plug
 @pytest.fixture(scope="module")
 def both(tmp_path_factory):
     """One run with the Python detector and the plugin-backed one attached side by side."""
-    from eild_lmp.ae.online import OnlineAE
-    from eild_lmp.ae.online_plugin import PluginOnlineAE
-    from eild_lmp.engine import Engine
-    from eild_lmp.plan import make_plan
-    from eild_lmp.reporters import StopRule
-    from eild_lmp.runner import write_deck_dir
+    from eild_lmp.ae.live.online import OnlineAE
+    from eild_lmp.ae.live.online_plugin import PluginOnlineAE
+    from eild_lmp.lammps.engine import Engine
+    from eild_lmp.model.plan import make_plan
+    from eild_lmp.lammps.reporters import StopRule
+    from eild_lmp.run.runner import write_deck_dir
     from eild_lmp.scene import load_scene
-    from eild_lmp.specimen import build_specimen
+    from eild_lmp.model.specimen import build_specimen
 
     d = tmp_path_factory.mktemp("aeplugin")
     scene = load_scene(SMALL_SCENE)
@@ -61,6 +61,6 @@ def test_the_fix_refuses_unknown_events_and_bonds(both):
     with pytest.raises(RunFailedError, match="bond id out of range"):
         plugin.fix.open(10**6, 5, [n_bonds])
     with pytest.raises(RunFailedError, match="no fix JCFPM/AE 'nope'"):
-        from eild_lmp.ae.online_plugin import AEFix
+        from eild_lmp.ae.live.online_plugin import AEFix
 
         AEFix(eng, "nope").join(1, [0])

@@ -2,7 +2,7 @@
 
 import pytest
 
-from eild_lmp.bondtests import pair_break
+from eild_lmp.lammps.bondtests import pair_break
 
 FN_MAX, FS_MAX = 20.0, 90.0
 

@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from eild_lmp import jcfpm_plugin
-from eild_lmp.bondtests import pair_break
+from eild_lmp.lammps import plugin as jcfpm_plugin
+from eild_lmp.lammps.bondtests import pair_break
 
 pytestmark = pytest.mark.skipif(not jcfpm_plugin.available(), reason="jcfpm plugin not built")
 

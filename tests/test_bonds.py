@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from eild_lmp.bonds import bond_properties, find_bonds
+from eild_lmp.model.bonds import bond_properties, find_bonds
 
 
 def test_bond_criterion_by_hand():
@@ -46,7 +46,7 @@ def test_coefficients_by_hand():
 
 
 def test_contact_point_is_mid_gap():
-    from eild_lmp.bonds import BondTable
+    from eild_lmp.model.bonds import BondTable
 
     r = np.array([1e-3, 2e-3])
     x = np.array([[0.0, 0, 0], [4e-3, 0, 0]])  # gap 1 mm

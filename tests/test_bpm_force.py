@@ -3,8 +3,8 @@
 import numpy as np
 import pandas as pd
 
-from eild_lmp import lammps_runtime as rt
-from eild_lmp.bpm_force import elastic_state
+from eild_lmp.lammps import runtime as rt
+from eild_lmp.model.bpm_force import elastic_state
 
 
 def test_matches_lammps_on_a_loaded_beam(small_bpm_run, tmp_path):

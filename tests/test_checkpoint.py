@@ -50,7 +50,7 @@ def _run_and_kill(scene, out, kill_after=KILL_AFTER, timeout=120.0, ranks=1):
                                                ("jcfpm", "online", 1), ("jcfpm", "online", 2)])
 def test_killed_run_resumes_to_identical_outputs(tmp_path, law, ae_mode, ranks):
     if law == "jcfpm":
-        from eild_lmp import jcfpm_plugin
+        from eild_lmp.lammps import plugin as jcfpm_plugin
 
         if not jcfpm_plugin.available():
             pytest.skip("jcfpm plugin not built")

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from scipy import optimize, stats
 
-from eild_lmp.eild.edges import edge_lengths
-from eild_lmp.eild.grains import grain_geometry
-from eild_lmp.eild.weibull import fit_weibull, weibull_shape_mle
+from eild_lmp.image.edges import edge_lengths
+from eild_lmp.image.grains import grain_geometry
+from eild_lmp.image.weibull import fit_weibull, weibull_shape_mle
 from eild_lmp.errors import InputError
 
 from .conftest import run_cli
@@ -137,7 +137,7 @@ def test_weibull_command(tmp_path):
 
 def test_scene_with_eild_builds_alpha_of_the_fitted_shape(scene_dict, tmp_path):
     from eild_lmp.scene import scene_from_dict
-    from eild_lmp.specimen import build_specimen
+    from eild_lmp.model.specimen import build_specimen
 
     (tmp_path / "eild.json").write_text(json.dumps({"shape": 3.5, "scale": 120.0, "edge_lengths_um": [1, 2, 3]}))
     scene_dict["heterogeneity"] = {"eild": "eild.json", "seed": 3}
@@ -152,7 +152,7 @@ def test_scene_with_eild_builds_alpha_of_the_fitted_shape(scene_dict, tmp_path):
 
 def test_empirical_sampling_resamples_normalised_lengths(scene_dict, tmp_path):
     from eild_lmp.scene import scene_from_dict
-    from eild_lmp.specimen import build_specimen
+    from eild_lmp.model.specimen import build_specimen
 
     lengths = [50.0, 100.0, 150.0]
     (tmp_path / "eild.json").write_text(json.dumps({"shape": 2.0, "scale": 110.0, "edge_lengths_um": lengths}))

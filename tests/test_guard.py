@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from eild_lmp.reporters import StabilityGuard
+from eild_lmp.lammps.reporters import StabilityGuard
 
 
 class _Engine:

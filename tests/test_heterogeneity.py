@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from eild_lmp.errors import InputError
-from eild_lmp.heterogeneity import draw_alpha, read_alpha_file
+from eild_lmp.model.heterogeneity import draw_alpha, read_alpha_file
 
 
 def test_infinite_shape_is_homogeneous():

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from eild_lmp import lammps_runtime as rt
-from eild_lmp.plan import make_plan
-from eild_lmp.runner import write_deck_dir
-from eild_lmp.specimen import build_specimen
+from eild_lmp.lammps import runtime as rt
+from eild_lmp.model.plan import make_plan
+from eild_lmp.run.runner import write_deck_dir
+from eild_lmp.model.specimen import build_specimen
 
 
 @pytest.fixture(scope="module")

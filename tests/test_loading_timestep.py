@@ -3,9 +3,9 @@ import math
 import numpy as np
 import pytest
 
-from eild_lmp.loading import flexural_period, three_point_bending
-from eild_lmp.summary import trailing_mean
-from eild_lmp.timestep import critical_timestep
+from eild_lmp.model.loading import flexural_period, three_point_bending
+from eild_lmp.run.summary import trailing_mean
+from eild_lmp.model.timestep import critical_timestep
 
 
 def test_loaders_just_touch():

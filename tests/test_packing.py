@@ -3,7 +3,7 @@ import pytest
 from scipy import stats
 
 from eild_lmp.errors import InputError
-from eild_lmp.packing import (
+from eild_lmp.model.packing import (
     dense_random_packing,
     estimated_jamming_fraction,
     max_overlaps,
@@ -94,7 +94,7 @@ def test_specimen_does_not_depend_on_blas_threads():
     from threadpoolctl import threadpool_limits
 
     from eild_lmp.scene import load_scene
-    from eild_lmp.specimen import build_specimen
+    from eild_lmp.model.specimen import build_specimen
 
     scene = load_scene(INPUTS / "three_point_bending_medium.toml")
     with threadpool_limits(limits=2):

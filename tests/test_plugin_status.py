@@ -4,7 +4,8 @@ import shutil
 
 import pytest
 
-from eild_lmp import _plugin_sources, jcfpm_plugin
+from eild_lmp import _plugin_sources
+from eild_lmp.lammps import plugin as jcfpm_plugin
 from eild_lmp.errors import PluginUnavailableError
 
 from .conftest import run_cli

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from eild_lmp import jcfpm_plugin
-from eild_lmp import lammps_runtime as rt
+from eild_lmp.lammps import plugin as jcfpm_plugin
+from eild_lmp.lammps import runtime as rt
 
 from .conftest import SMALL_SCENE, run_cli
 

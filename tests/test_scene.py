@@ -20,7 +20,7 @@ def test_small_scene_loads_with_defaults(small_scene):
 def test_every_shipped_scene_is_valid():
     files = sorted(INPUTS.rglob("*.toml"))
     assert len(files) >= 2
-    from eild_lmp.study import Study
+    from eild_lmp.study.cases import Study
 
     for f in files:
         if "shared/reference" in f.read_text() and not SHARED.is_dir():
@@ -28,7 +28,7 @@ def test_every_shipped_scene_is_valid():
         if f.read_text().lstrip().startswith("#") and "[study]" in f.read_text():
             Study(f)  # a study file: its base scene and every case must be valid
         elif "[[claim]]" in f.read_text():
-            from eild_lmp.claims import load_claims
+            from eild_lmp.study.claims import load_claims
 
             load_claims(f)
         else:
@@ -106,7 +106,7 @@ def test_not_toml(tmp_path):
 
 
 def test_resolved_scene_round_trips(small_scene, tmp_path):
-    from eild_lmp.rundir import write_scene
+    from eild_lmp.run.rundir import write_scene
 
     p = tmp_path / "scene.toml"
     write_scene(p, small_scene)

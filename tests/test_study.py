@@ -7,10 +7,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from eild_lmp.claims import evaluate_claims, interval_stats, load_claims
+from eild_lmp.study.claims import evaluate_claims, interval_stats, load_claims
 from eild_lmp.errors import InputError
-from eild_lmp.results import RunResults, load_study
-from eild_lmp.study import Study, assign_cases, shape_label
+from eild_lmp.run.results import RunResults
+from eild_lmp.study.results import load_study
+from eild_lmp.study.cases import Study, assign_cases, shape_label
 
 from .conftest import INPUTS, run_cli
 

@@ -6,8 +6,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from eild_lmp.loading import ThreePointBending, distance_to_loaders, loader_contact_lines
-from eild_lmp.validity import ValidityCriteria, flexural_validity, support_reaction_min_share
+from eild_lmp.model.loading import ThreePointBending, distance_to_loaders, loader_contact_lines
+from eild_lmp.run.validity import ValidityCriteria, flexural_validity, support_reaction_min_share
 
 from .conftest import SHARED, requires_shared, run_cli, scene_variant
 
@@ -82,7 +82,7 @@ def test_loader_contact_lines_touch_the_beam_faces():
 @requires_shared()
 def test_yade_paper_size_reference_is_invalid_for_the_reasons_findings_gives():
     """FINDINGS.md section 12: support 2 unloads and cracks gather above it before the peak."""
-    from eild_lmp.yade_runs import read_yade_3pb
+    from eild_lmp.run.yade_runs import read_yade_3pb
 
     y = read_yade_3pb(SHARED / "paper_size" / "runs" / "shape4")
     v = flexural_validity(y.load, y.breaks, y.geometry, y.step_at_peak, y.smooth_records)
@@ -99,7 +99,7 @@ def test_the_runner_writes_and_prints_validity(small_run):
     assert set(v) >= {"midspan_break_fraction", "support_reaction_min_share", "loader_zone_break_fraction",
                       "valid", "reasons"}
     assert v["criteria"]["midspan_min_fraction"] == 0.8
-    from eild_lmp.runner import format_summary
+    from eild_lmp.run.runner import format_summary
 
     assert "validity" in format_summary(s)
 
@@ -114,9 +114,9 @@ def test_elastic_zone_bonds_never_break_and_their_would_be_breaks_are_counted(tm
     s = json.loads((out / "summary.json").read_text())
     z = s["elastic_zone"]
     assert z["n_bonds"] > 10 and z["radius_mm"] == pytest.approx(3 * s["plan"]["geometry"]["loader_radius"] * 1e3)
-    from eild_lmp.plan import make_plan, elastic_zone_bonds
+    from eild_lmp.model.plan import make_plan, elastic_zone_bonds
     from eild_lmp.scene import load_scene
-    from eild_lmp.specimen import build_specimen
+    from eild_lmp.model.specimen import build_specimen
 
     sc = load_scene(out / "scene.toml")
     sp = build_specimen(sc)

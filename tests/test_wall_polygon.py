@@ -11,8 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from eild_lmp import jcfpm_plugin
-from eild_lmp import lammps_runtime as rt
+from eild_lmp.lammps import plugin as jcfpm_plugin
+from eild_lmp.lammps import runtime as rt
 
 pytestmark = pytest.mark.skipif(not jcfpm_plugin.available(), reason="jcfpm plugin not built")
 
@@ -89,7 +89,7 @@ def test_a_bearing_pad_pushes_straight_down_across_its_width():
 
 
 def test_the_python_geometry_places_a_pad_as_the_plugin_builds_it():
-    from eild_lmp.loading import polygon_clearance, polygon_vertices
+    from eild_lmp.model.loading import polygon_clearance, polygon_vertices
 
     v = polygon_vertices(0.0, 0.0, RL, NSEG, pad=4e-3)
     assert len(v) == NSEG + 2

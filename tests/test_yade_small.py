@@ -15,7 +15,7 @@ import json
 import numpy as np
 import pytest
 
-from eild_lmp import jcfpm_plugin
+from eild_lmp.lammps import plugin as jcfpm_plugin
 
 from .conftest import INPUTS, SHARED, requires_shared, run_cli
 

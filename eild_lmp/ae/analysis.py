@@ -19,12 +19,13 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError, OutputExistsError
-from ..rundir import RunDirectory, write_csv, write_json
-from . import stats
-from .events import detect_events, magnitude
-from .replay import events_frame
-from .tables import EnergyTable, TableView
+from eild_lmp.errors import InputError, OutputExistsError
+from eild_lmp.run.rundir import RunDirectory
+from eild_lmp._io import write_csv, write_json
+from eild_lmp.ae import stats
+from eild_lmp.ae.events import detect_events, magnitude
+from eild_lmp.ae.replay import events_frame
+from eild_lmp.ae.tables import EnergyTable, TableView
 
 EVENT_COLUMNS = ["event_id", "step_start", "step_end", "time_s", "x_m", "y_m", "z_m", "n_breaks", "delta_e_J",
                  "magnitude", "load_fraction", "pre_peak", "load_fraction_smoothed", "event_number",
@@ -104,7 +105,7 @@ class AEAnalysis:
         s = self.run_summary
         steps = self.load["step"].to_numpy(float)
         load = self.load["load_N"].to_numpy(float)
-        from ..summary import trailing_mean
+        from eild_lmp.run.summary import trailing_mean
 
         smooth = trailing_mean(load, int(s["plan"]["smooth_records"]))
         peak, step_peak = float(s["peak_load_N"]), int(s["step_at_peak"])
@@ -188,7 +189,7 @@ class AEAnalysis:
         write_csv(paths["events"], self.results.events)
         write_json(paths["summary"], self.results.summary)
         if plots and len(self.results.events):
-            from .. import plots as pl
+            from eild_lmp.viz import plots as pl
 
             paths["magnitudes"] = self.rd / f"ae_magnitudes{tag}.png"
             paths["map"] = self.rd / f"ae_map{tag}.png"
@@ -204,7 +205,7 @@ def analyze_after_run(run_dir) -> "AEAnalysis | None":
     ``ae_events.csv``, ``ae_summary.json`` and the figures, and returns the
     analysis (None when the scene asks for none).
     """
-    from ..scene import load_scene
+    from eild_lmp.scene import load_scene
 
     rd = RunDirectory(run_dir)
     scene = load_scene(rd.scene)

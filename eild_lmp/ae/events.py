@@ -157,7 +157,7 @@ class EventDetector:
     """The AE algorithm as a state machine fed one step at a time.
 
     :func:`detect_events` feeds it every step of a recorded view; the in-run
-    detector (:class:`eild_lmp.ae.online.OnlineAE`) feeds it each step as the
+    detector (:class:`eild_lmp.ae.live.online.OnlineAE`) feeds it each step as the
     simulation makes it. Parameters as :func:`detect_events`.
     """
 

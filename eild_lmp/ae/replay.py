@@ -26,8 +26,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
-from .events import Event, EventCatalogue, View, detect_events
+from eild_lmp.errors import InputError
+from eild_lmp.ae.events import Event, EventCatalogue, View, detect_events
 
 
 @dataclass

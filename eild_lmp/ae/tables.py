@@ -25,15 +25,15 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..errors import InputError
-from .events import View
+from eild_lmp.errors import InputError
+from eild_lmp.ae.events import View
 
 
 class EnergyTable:
     """Sampled strain energies by (step, bond), in the recorder's set layout.
 
     Each sampled step points to a sorted bond set; its energies are stored in
-    that set's order (see :meth:`eild_lmp.ae.recorder.AERecorder.flush`).
+    that set's order (see :meth:`eild_lmp.ae.live.recorder.AERecorder.flush`).
     """
 
     def __init__(self, steps, set_index, sets, set_offsets, energy):

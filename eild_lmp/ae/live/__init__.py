@@ -1,0 +1,1 @@
+"""(curated exports below)"""

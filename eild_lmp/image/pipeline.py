@@ -1,0 +1,156 @@
+"""The EILD pipeline: image -> grains -> edge lengths -> Weibull fit -> files.
+
+``eild-lmp eild IMAGE --pixel-size-um P --out DIR`` writes
+
+``grains.csv``     grain, x_um, y_um, feret_um, area_um2, perimeter_um, touches_border
+``edges.csv``      grain1, grain2, length_um (+ the two directed lengths)
+``eild.json``      shape, scale, n_edges, n_grains, ks_statistic, shape_ci95, parameters,
+                   edge_lengths_um (for ``sampling = "empirical"`` in a scene)
+``overlay.png``    grains outlined, interacting perimeter coloured (the paper's figure 1b)
+``histogram.png``  edge lengths with the fitted density (the paper's figure 2)
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from eild_lmp.errors import InputError
+from eild_lmp.run.rundir import prepare_output
+from eild_lmp._io import write_csv, write_json
+from eild_lmp.image.edges import edge_lengths
+from eild_lmp.image.grains import grain_geometry, grains_frame, read_image, read_labels, segment_grains
+from eild_lmp.image.weibull import fit_weibull
+
+
+@dataclass(frozen=True)
+class EildParameters:
+    """Everything that determines an EILD result."""
+
+    pixel_size_um: float
+    s: float = 0.2
+    threshold: float | str = "otsu"
+    watershed: bool = True
+    min_area_px: int = 30
+    min_distance_px: int = 7
+    bright_grains: bool = True
+    labels_input: bool = False
+    bootstrap: int = 1000
+    seed: int = 0
+
+    def __post_init__(self):
+        # checked before the image is read: a bad option must not cost a segmentation
+        if not self.pixel_size_um > 0:
+            raise InputError(f"--pixel-size-um must be > 0, got {self.pixel_size_um}")
+        if not 0 < self.s <= 1:
+            raise InputError(f"--s (interaction factor of eq. 10) must be in (0, 1], got {self.s}")
+        if self.threshold != "otsu" and not (isinstance(self.threshold, float) and 0 <= self.threshold <= 1):
+            raise InputError(f"--threshold must be 'otsu' or a gray value in [0, 1], got {self.threshold!r}")
+        if self.min_area_px < 1 or self.min_distance_px < 1:
+            raise InputError("--min-area-px and --min-distance-px must be >= 1")
+        if self.bootstrap < 0:
+            raise InputError(f"--bootstrap must be >= 0, got {self.bootstrap}")
+
+
+def analyse(image_or_labels: np.ndarray, params: EildParameters):
+    """Grains, edges and fit of an image (or label image) in memory.
+
+    Returns
+    -------
+    labels, grains, edges (DataFrame), fit (WeibullFit)
+    """
+    if params.labels_input:
+        labels = image_or_labels
+    else:
+        labels = segment_grains(image_or_labels, params.threshold, params.watershed, params.min_area_px,
+                                params.min_distance_px, params.bright_grains)
+    grains = grain_geometry(labels, params.pixel_size_um)
+    edges = edge_lengths(grains, params.s)
+    if len(edges) < 3:
+        raise InputError(f"only {len(edges)} grain edges found: too few to fit a distribution "
+                         "(check the segmentation: --threshold, --min-area-px, --no-watershed)")
+    fit = fit_weibull(edges["length_um"].to_numpy(), bootstrap=params.bootstrap, seed=params.seed)
+    return labels, grains, edges, fit
+
+
+def run_eild(path: str | Path, out: str | Path, params: EildParameters, force: bool = False) -> dict:
+    """Run the pipeline on an image file and write the outputs (see the module docstring)."""
+    rd = prepare_output(out, force)  # before any work
+    if rd.exists() and force and not (rd / "eild.json").is_file():
+        raise InputError(f"refusing to replace {rd.path}: it is not an EILD output directory")
+    data = read_labels(path) if params.labels_input else read_image(path)
+    labels, grains, edges, fit = analyse(data, params)
+    rd.path.mkdir(parents=True, exist_ok=True)
+    write_csv(rd / "grains.csv", grains_frame(grains))
+    write_csv(rd / "edges.csv", edges)
+    result = {
+        "shape": fit.shape,
+        "scale": fit.scale,
+        "scale_unit": "um",
+        "n_edges": fit.n,
+        "n_grains": len(grains),
+        "ks_statistic": fit.ks_statistic,
+        "shape_ci95": list(fit.shape_ci95) if fit.shape_ci95 else None,
+        "newton_iterations": fit.iterations,
+        "image": str(Path(path).resolve()),
+        "parameters": asdict(params),
+        "edge_length_definition": "mean of the two directed lengths of eq. 11 for each neighbouring pair",
+        "edge_lengths_um": edges["length_um"].round(6).tolist(),
+    }
+    write_json(rd / "eild.json", result)
+    from eild_lmp.viz import plots
+
+    img = data if not params.labels_input else (labels > 0).astype(float)
+    plots.save(overlay_figure(img, grains, params.s, params.pixel_size_um), rd / "overlay.png", dpi=110)
+    plots.save(histogram_figure(edges["length_um"].to_numpy(), fit), rd / "histogram.png")
+    return result
+
+
+def interacting_points(grains, s: float) -> list[np.ndarray]:
+    """For each grain, which perimeter points interact with some neighbour (eq. 9-10)."""
+    c = np.array([g.centroid for g in grains])
+    d = np.array([g.feret for g in grains])
+    trees = [cKDTree(g.perimeter) for g in grains]
+    hot = [np.zeros(len(g.perimeter), bool) for g in grains]
+    if len(grains) > 1:
+        for i, j in cKDTree(c).query_pairs(float(d.max()), output_type="ndarray"):
+            if np.linalg.norm(c[i] - c[j]) >= 0.5 * (d[i] + d[j]):
+                continue
+            hot[i] |= trees[j].query(grains[i].perimeter)[0] < s * d[i]
+            hot[j] |= trees[i].query(grains[j].perimeter)[0] < s * d[j]
+    return hot
+
+
+def overlay_figure(image: np.ndarray, grains, s: float, pixel_size_um: float):
+    """Grains outlined (white), interacting perimeter points (orange), centroids (cyan)."""
+    from eild_lmp.viz.plots import plt
+
+    h, w = image.shape
+    fig, ax = plt.subplots(figsize=(8, 8 * h / max(w, 1)))
+    ax.imshow(image, cmap="gray", interpolation="nearest")
+    for g, m in zip(grains, interacting_points(grains, s)):
+        p = g.perimeter / pixel_size_um
+        ax.plot(np.append(p[:, 0], p[0, 0]), np.append(p[:, 1], p[0, 1]), color="w", lw=0.4)
+        ax.scatter(p[m, 0], p[m, 1], s=1.5, color="tab:orange", linewidths=0)
+    c = np.array([g.centroid for g in grains]) / pixel_size_um
+    ax.scatter(c[:, 0], c[:, 1], s=4, color="tab:cyan")
+    ax.set_title(f"{len(grains)} grains; interacting perimeter (s = {s}) in orange")
+    ax.set_axis_off()
+    return fig
+
+
+def histogram_figure(lengths: np.ndarray, fit):
+    """Edge-length histogram (density) with the fitted Weibull density."""
+    from eild_lmp.viz.plots import plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.hist(lengths, bins="auto", density=True, color="0.75", edgecolor="0.4", label=f"{len(lengths)} edges")
+    x = np.linspace(0, lengths.max() * 1.05, 300)[1:]
+    ax.plot(x, fit.pdf(x), "r-", label=f"Weibull shape {fit.shape:.3g}, scale {fit.scale:.3g} um")
+    ax.set_xlabel("edge-interaction length [um]")
+    ax.set_ylabel("density")
+    ax.legend(fontsize=8)
+    return fig

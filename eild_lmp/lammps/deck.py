@@ -1,0 +1,420 @@
+"""The LAMMPS deck: a data file and human-readable input scripts.
+
+A deck directory holds
+
+``specimen.data``
+    Spheres (contact diameter, density) and bonds, one bond type per bond.
+``bond_coeffs.lmp``
+    One ``bond_coeff`` line per bond with its exact coefficients (``%.17g``).
+``setup.lmp``
+    Everything up to the loading run: system, bond law, contacts, loaders,
+    integration, measurements and the stop rule (``fix halt``).
+``in.eild``
+    ``setup.lmp`` plus the output dumps and the loading run. From the run (or
+    deck) directory, ``lmp -in deck/in.eild`` runs the whole test by itself.
+``resume.lmp``
+    The system from a checkpoint's restart file plus setup.lmp's run part.
+
+The eild-lmp runner executes ``setup.lmp`` and the same ``run`` commands as
+``in.eild`` through the ``lammps`` Python module; it only adds its reporters
+(a ``fix external`` callback) on top, so both paths compute the same physics.
+
+Index variables at the top of ``setup.lmp`` can be overridden with
+``lmp -var NAME VALUE``: ``deckdir`` (where the deck files are), ``outdir``
+(where outputs go) and ``brk_every`` (the breakage buffer interval).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from eild_lmp import __version__
+from eild_lmp.model.plan import RunPlan, elastic_zone_bonds
+from eild_lmp.scene import Scene
+from eild_lmp.model.specimen import Specimen
+
+#: LAMMPS atom type of the specimen's spheres
+SPHERE_TYPE = 1
+#: a strength no bond reaches (bpm/rotational needs finite torque limits)
+HUGE = 1e30
+#: checkpoints fall on multiples of this many steps, where the neighbour lists are built anyway
+CHECKPOINT_GRAIN = 1000
+#: where setup.lmp's system part ends and its run part (loaders, integration, outputs) begins
+RUN_PART_MARK = "# ==== run part: everything below is also in resume.lmp"
+
+
+def _g(v: float) -> str:
+    """Exact, locale-free float text for LAMMPS."""
+    return repr(float(v))
+
+
+@dataclass(frozen=True)
+class DeckFiles:
+    """Paths of a written deck."""
+
+    directory: Path
+    data: Path
+    coeffs: Path
+    setup: Path
+    main: Path
+    resume: Path
+
+
+def write_data_file(path: Path, specimen: Specimen, plan: RunPlan, title: str) -> None:
+    """Write ``specimen.data`` (atom style bpm/sphere, one bond type per bond)."""
+    p = specimen.packing
+    n, m = p.n, specimen.n_bonds
+    s = specimen.contact_shrink
+    lo, hi = plan.box_lo, plan.box_hi
+    ids = np.arange(1, n + 1)
+    # contact diameter with a density that keeps the true mass
+    diam = 2.0 * specimen.contact_radii
+    dens = np.full(n, specimen.density / s**3)
+    with open(path, "w", encoding="ascii") as f:
+        f.write(f"LAMMPS data file: {title} (eild-lmp {__version__})\n\n")
+        f.write(f"{n} atoms\n{m} bonds\n1 atom types\n{m} bond types\n\n")
+        for k, axis in enumerate("xyz"):
+            f.write(f"{_g(lo[k])} {_g(hi[k])} {axis}lo {axis}hi\n")
+        f.write("\nAtoms # bpm/sphere\n\n")
+        np.savetxt(
+            f,
+            np.column_stack([ids, np.ones(n), np.full(n, SPHERE_TYPE), diam, dens, p.positions]),
+            fmt=["%d", "%d", "%d", "%.17g", "%.17g", "%.17g", "%.17g", "%.17g"],
+        )
+        f.write("\nBonds\n\n")
+        b = specimen.bonds
+        np.savetxt(
+            f,
+            np.column_stack([np.arange(1, m + 1), np.arange(1, m + 1), b.id1 + 1, b.id2 + 1]),
+            fmt="%d",
+        )
+
+
+def bond_coeff_table(bond_law: str, kn, ks, fn_max, fs_max, tan_phi=None) -> tuple[str, np.ndarray, list[str]]:
+    """Header comment, rows and formats of the ``bond_coeff`` lines of a bond law."""
+    m = len(kn)
+    t = np.arange(1, m + 1)
+    if bond_law == "jcfpm":
+        header = (
+            "# bond_coeff type kn ks Fn_max Fs_max tan_phi   (eild-lmp's bond_style jcfpm)\n"
+            "# kn, ks [N/m]; Fn_max = t A, Fs_max = c A [N]; tan_phi of the friction angle\n"
+        )
+        tp = np.full(m, float(tan_phi)) if np.ndim(tan_phi) == 0 else np.asarray(tan_phi, float)
+        rows = np.column_stack([t, kn, ks, fn_max, fs_max, tp])
+        return header, rows, ["bond_coeff %d"] + ["%.17g"] * 5
+    if bond_law == "bpm_rotational":
+        header = (
+            "# bond_coeff type Kr Ks Kt Kb Fcr Fcs Tct Tcb gnorm gslide groll gtwist\n"
+            "# Kr = kn, Ks = ks [N/m]; Fcr = Fn_max = t A, Fcs = Fs_max = c A [N];\n"
+            "# no bending/twisting stiffness, no viscous bond damping (JCFpm has none)\n"
+        )
+        z = np.zeros(m)
+        big = np.full(m, HUGE)
+        rows = np.column_stack([t, kn, ks, z, z, fn_max, fs_max, big, big, z, z, z, z])
+        return header, rows, ["bond_coeff %d"] + ["%.17g"] * 12
+    raise NotImplementedError(f"bond law {bond_law!r}")
+
+
+def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
+    """Write one ``bond_coeff`` per bond for the chosen bond law.
+
+    The bonds of an elastic zone near the loaders get strengths no force reaches
+    (:func:`eild_lmp.model.plan.elastic_zone_bonds`); ``bonds.csv`` keeps their true ones.
+    """
+    b = specimen.bonds
+    fn_max, fs_max = b.fn_max, b.fs_max
+    zone = elastic_zone_bonds(specimen, plan)
+    if len(zone):
+        fn_max, fs_max = fn_max.copy(), fs_max.copy()
+        fn_max[zone] = fs_max[zone] = HUGE
+    header, rows, fmt = bond_coeff_table(plan.bond_law, b.kn, b.ks, fn_max, fs_max, plan.tan_phi)
+    with open(path, "w", encoding="ascii") as f:
+        f.write(header)
+        if len(zone):
+            f.write(f"# {len(zone)} bonds within {plan.elastic_zone_radius * 1e3:.6g} mm of a loader's contact line "
+                    f"stay elastic: strengths {HUGE:g}\n")
+        np.savetxt(f, rows, fmt=fmt)
+
+
+def bond_style_command(bond_law: str, brk_every: str = "${brk_every}") -> str:
+    """The ``bond_style`` line of a bond law, with the breakage log ``brk``."""
+    if bond_law == "jcfpm":
+        return f"bond_style      jcfpm store/local brk {brk_every}"
+    if bond_law == "bpm_rotational":
+        return f"bond_style      bpm/rotational smooth no store/local brk {brk_every} time id1 id2 x y z"
+    raise NotImplementedError(f"bond law {bond_law!r}")
+
+
+def _bond_section(plan: RunPlan) -> str:
+    if plan.bond_law == "jcfpm":
+        return f"""\
+# ---- bond law: eild-lmp's bond_style jcfpm (Yade's JCFpm: Fn = kn (d0 - d), incremental
+# shear rotated with the contact, tensile break at Fn_max, Mohr-Coulomb shear break
+# |Fs| > Fs_max + Fn tan(phi)); a broken bond stays as a frictional contact in
+# compression, measured from d0. One bond type per bond. See docs/bond_laws.md.
+{bond_style_command(plan.bond_law)}
+include         ${{deckdir}}/bond_coeffs.lmp
+"""
+    if plan.bond_law == "bpm_rotational":
+        return f"""\
+# ---- bond law: stock bpm/rotational, brittle (smooth no), one bond type per bond.
+# Break rule (LAMMPS): Fr/Fcr + |Fs|/Fcs >= 1 with Fr > 0 in tension. It equals
+# JCFpm's Mohr-Coulomb only when tan(phi) = Fcs/Fcr; see docs/bond_laws.md.
+# A broken bond is removed; the pair then interacts by the contact law below.
+{bond_style_command(plan.bond_law)}
+include         ${{deckdir}}/bond_coeffs.lmp
+"""
+    raise NotImplementedError(plan.bond_law)
+
+
+def _loader_section(plan: RunPlan) -> str:
+    g = plan.geometry
+    head = (f"# ---- loaders along y, radius {g.loader_radius * 1e3:.6g} mm, just touching the beam; span "
+            f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s from step 0.\n")
+    common = (f"{_g(g.loader_radius)} {g.segments or 4} 0.0 {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
+              f"{_g(plan.wall_poisson)} {_g(plan.young)} {_g(plan.poisson)} {_g(plan.wall_mu)}")
+    if g.shape == "polygon":
+        # one contact per triangular facet (Yade) or one per prism
+        shape = " facets" if plan.loader_facets else ""
+        shape += f" pad {_g(g.pad)}" if g.pad else ""
+        what = (f"{g.segments}-sided prisms" + (f" with flat bearing faces {g.pad * 1e3:.6g} mm wide" if g.pad else "")
+                + (", one contact per triangular facet as Yade" if plan.loader_facets else ", one contact per prism"))
+    else:
+        shape = " circle"
+        what = "smooth cylinders, one contact per sphere"
+    engage = f" engage w_pist {_g(plan.engagement_velocity)}" if plan.engagement_velocity else ""
+    return head + f"""\
+# {what}, with Yade's sphere-facet contact law (fix eild/wall/polygon of the plugin)
+variable        pz equal -{_g(plan.piston_velocity)}*step*dt
+fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static{shape}{engage}
+fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static{shape}{engage}
+fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}{shape}
+# load = force of the spheres on the piston (+z); reactions = force of the supports on the beam
+variable        pload equal f_w_pist[3]
+variable        s1 equal -f_w_sup1[3]
+variable        s2 equal -f_w_sup2[3]
+""" + (f"""\
+# the supports engage (the author's ensureBlockEngagement, at most {plan.engagement_velocity} m/s): each is driven
+# towards the beam while it carries less than half the load; the deflection adds their mean travel
+variable        supdz equal 0.5*(f_w_sup1[4]+f_w_sup2[4])
+""" if plan.engagement_velocity else "")
+
+
+def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
+    """The text of ``setup.lmp``."""
+    g = plan.geometry
+    re = plan.record_every
+    n_bonds = specimen.n_bonds
+    jcfpm = plan.bond_law == "jcfpm"
+    # the loaders are the plugin's (fix eild/wall/polygon), whatever the bond law
+    from eild_lmp.lammps.plugin import plugin_path
+
+    plugin = (
+        f"variable        plugin index {plugin_path()}\n"
+        "plugin          load ${plugin}\n"
+    )
+    if jcfpm:
+        newton = "# bonds and pairs newton on: each bond is computed once, by the rank owning its first atom\nnewton          on"
+        special = ("# bonded pairs never meet through the pair style: a broken jcfpm bond is itself the contact\n"
+                   "special_bonds   lj/coul 0 1 1")
+        integrate = "fix             nve all nve/sphere"
+        counts = ("variable        ntens equal f_brk[1]\nvariable        nshear equal f_brk[2]\n"
+                  "variable        broken equal f_brk[1]+f_brk[2]")
+        rec_extra, rec_title = " v_ntens v_nshear", " tensile shear"
+    else:
+        newton = "# bonds stored on both atoms so every rank sees a break; pair contacts newton on\nnewton          on off"
+        special = ("# bonded pairs exchange no pair force; coul 1 keeps them in the neighbour list\n"
+                   "special_bonds   lj 0 1 1 coul 1 1 1")
+        integrate = "fix             nve all nve/bpm/sphere"
+        counts = (f"compute         nbond all nbond/atom\ncompute         nbsum all reduce sum c_nbond\n"
+                  f"variable        broken equal {n_bonds}-c_nbsum/2")
+        rec_extra, rec_title = "", ""
+    carry = ("# ---- the forces of the last step carried over a new run command (a checkpoint, the post-peak\n"
+             "# steps, a resume), and neighbour lists built at every checkpoint step, so that splitting the run\n"
+             "# there changes nothing; it must be the last fix defined\n"
+             f"fix             carry all eild/carry rebuild {CHECKPOINT_GRAIN}\n")
+    return f"""\
+# eild-lmp {__version__}: deck of scene '{scene.name}', written {_dt.datetime.now().isoformat(timespec='seconds')}
+# {scene.description}
+# Units SI (m, kg, s, N). Axes: x along the beam, y its thickness, z up;
+# the piston moves towards -z. {specimen.n_particles} spheres, {n_bonds} bonds.
+# Override with `lmp -var NAME VALUE`:
+variable        deckdir index deck
+variable        outdir index .
+variable        brk_every index {re}
+{plugin}
+units           si
+dimension       3
+boundary        f f f
+atom_style      bpm/sphere
+# no atom sorting: the packing is written in spatial order and a bonded solid barely moves, and a
+# sort at the start of every run command (a checkpoint, the post-peak steps, a resumed run) would
+# change the order forces are summed in
+atom_modify     map array sort 0 0.0
+{newton}
+comm_modify     vel yes cutoff {_g(plan.comm_cutoff)}
+{special}
+read_data       ${{deckdir}}/specimen.data
+neighbor        {_g(plan.skin)} bin
+neigh_modify    every 1 delay 0 check yes
+timestep        {_g(plan.dt)}
+
+{_bond_section(plan)}
+# ---- sphere-sphere contacts: linear spring kn = E r_mean, Coulomb friction tan(phi)
+pair_style      granular
+pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_g(plan.contact_kt)} 0.0 {_g(plan.contact_mu)} damping mass_velocity
+{RUN_PART_MARK}
+{_loader_section(plan)}
+# ---- integration with local non-viscous damping on forces and torques (Yade's NewtonIntegrator)
+{integrate}
+fix             damp all damping/cundall {_g(plan.damping)} {_g(plan.damping)}
+
+# ---- measurements: load on the piston, deflection = piston travel
+{counts}
+variable        load equal v_pload
+variable        defl equal {"-v_pz+v_supdz" if plan.engagement_velocity else "-v_pz"}
+variable        t equal time
+fix             rec all ave/time {re} 1 {re} v_t v_defl v_load v_s1 v_s2 v_broken{rec_extra} file ${{outdir}}/load.raw title2 "# step time_s deflection_m load_N support1_N support2_N broken{rec_title}"
+
+# ---- stop rule: the load averaged over {plan.smooth_records} records ({plan.smoothing_window * 1e6:.4g} us,
+# about one flexural period) stays below {plan.stop_fraction} of its peak for {plan.persist_records} records,
+# with at least {plan.min_breaks} break(s) since that peak (a drop without new damage, e.g. while the
+# loaders seat, does not stop the test). `abort` is set by the eild-lmp runner's stability guard.
+fix             smooth all ave/time {re} 1 {re} v_load ave window {plan.smooth_records}
+variable        smfull equal step>={re * plan.smooth_records}
+variable        smgated equal f_smooth*v_smfull
+fix             smpeak all vector {re} v_smgated
+variable        peak equal max(f_smpeak)
+# broken count when the smoothed load last set its peak (broken bonds only ever increase)
+variable        brkatpk equal v_broken*v_smfull*(f_smooth>=v_peak)
+fix             brkpeak all vector {re} v_brkatpk
+variable        below equal (v_peak>0)&&(f_smooth<{_g(plan.stop_fraction)}*v_peak)&&(v_broken-max(f_brkpeak)>={plan.min_breaks})
+fix             persist all ave/time {re} 1 {re} v_below ave window {plan.persist_records}
+variable        abort internal 0
+variable        stopnow equal (f_persist>0.999)||(v_abort>0)
+fix             halt all halt {re} v_stopnow > 0.5 error continue message yes
+
+{carry}
+thermo          {max(re, 1000)}
+thermo_style    custom step time v_defl v_load v_broken ke
+thermo_modify   lost error norm no flush yes
+"""
+
+
+def resume_script(setup_text: str, plan: RunPlan) -> str:
+    """``resume.lmp``: the system from a restart file, then setup.lmp's run part.
+
+    Everything a restart file holds (atoms, bonds and their coefficients and
+    state, special bonds, the time step, per-atom contact histories) is read
+    back; what it does not hold (regions, fixes, computes, variables,
+    neighbour and communication settings), and the pair style, are defined
+    again exactly as in setup.lmp.
+    """
+    head, run_part = setup_text.split(RUN_PART_MARK, 1)
+    first, after = [], []
+    for line in head.splitlines():
+        word = line.split(maxsplit=1)[0] if line.strip() else ""
+        if word in ("variable", "plugin"):
+            first.append(line)
+        elif word in ("comm_modify", "neighbor", "neigh_modify", "pair_style", "pair_coeff"):
+            # the pair style is defined again: read back from a restart, pair granular's
+            # cutoff came out wrong (834 m) in LAMMPS 22 Jul 2025
+            after.append(line)
+        elif plan.bond_law == "bpm_rotational" and (word == "bond_style" or "bond_coeffs.lmp" in line):
+            # bpm/rotational creates its store/local log only in the bond_style command; the
+            # reference states come back from the restart with its history fix
+            after.append(line)
+    return "\n".join(
+        ["# eild-lmp: continue a checkpointed run (`eild-lmp resume RUN_DIR` does this)", *first,
+         "variable        restart index checkpoint/restart.lmp",
+         "read_restart    ${restart}", *after, RUN_PART_MARK]
+    ) + run_part.replace("file ${outdir}/load.raw", "append ${outdir}/load.raw")
+
+
+TRAJ_COLUMNS = "id type radius x y z vx vy vz"
+
+
+def final_frame_command(path: str) -> str:
+    """The LAMMPS command appending the current state to the trajectory ``path``.
+
+    The periodic dump misses the end of the run (the peak and the rupture come
+    after its last multiple): the run ends with this frame. Undump ``traj``
+    first, so its buffered frames are on disk before this one.
+    """
+    return (f"write_dump all custom {path} {TRAJ_COLUMNS} "
+            "modify sort id format float %.10g append yes")
+
+
+def main_script(scene: Scene, plan: RunPlan) -> str:
+    """The text of ``in.eild``."""
+    if plan.bond_law == "jcfpm":
+        brk_cols = " ".join(f"f_brk[{k}]" for k in range(1, 10))
+        brk_note = "step id1 id2 x y z (contact point) mode (1 tensile, 2 shear) fn fs"
+    else:
+        brk_cols = " ".join(f"f_brk[{k}]" for k in range(1, 7))
+        brk_note = "step id1 id2 x y z (x y z = centre of mass of the pair)"
+    dump = ""
+    if scene.output.dump_every:
+        dump = (
+            f"dump            traj all custom {scene.output.dump_every} ${{outdir}}/traj.lammpstrj "
+            f"{TRAJ_COLUMNS}\n"
+            "dump_modify     traj sort id format float %.10g\n"
+        )
+        final = (
+            "# the last state, unless the last step is a multiple of the dump interval\n"
+            "undump          traj\n"
+            f'if "$(step%{scene.output.dump_every}) != 0" then &\n'
+            f'  "{final_frame_command("${outdir}/traj.lammpstrj")}"\n'
+        )
+    else:
+        final = ""
+    return f"""\
+# eild-lmp {__version__}: run the three-point bending test of scene '{scene.name}'.
+# From the run directory:  lmp -in deck/in.eild
+# (or lmp -var deckdir PATH -var outdir PATH -in PATH/in.eild; with bond_style jcfpm
+#  add -var plugin PATH/_jcfpm*.so if the plugin moved)
+variable        deckdir index deck
+include         ${{deckdir}}/setup.lmp
+
+# broken bonds: {brk_note}
+dump            brk all local ${{brk_every}} ${{outdir}}/breaks.raw {brk_cols}
+dump_modify     brk header no
+{dump}
+# loading until the stop rule, at most {plan.max_steps} steps (maximum deflection)
+run             {plan.max_steps} upto
+unfix           halt
+# {plan.post_steps} more steps so that acoustic-emission windows opened near the end close
+run             {plan.post_steps}
+{final}"""
+
+
+def write_deck(scene: Scene, specimen: Specimen, plan: RunPlan, directory: str | Path) -> DeckFiles:
+    """Write the four deck files into ``directory`` (created if needed).
+
+    Returns
+    -------
+    DeckFiles
+        Paths of the written files.
+    """
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    files = DeckFiles(
+        directory=d,
+        data=d / "specimen.data",
+        coeffs=d / "bond_coeffs.lmp",
+        setup=d / "setup.lmp",
+        main=d / "in.eild",
+        resume=d / "resume.lmp",
+    )
+    write_data_file(files.data, specimen, plan, scene.name)
+    write_bond_coeffs(files.coeffs, specimen, plan)
+    setup = setup_script(scene, specimen, plan)
+    files.setup.write_text(setup, encoding="utf-8")
+    files.resume.write_text(resume_script(setup, plan), encoding="utf-8")
+    files.main.write_text(main_script(scene, plan), encoding="utf-8")
+    return files

@@ -1,0 +1,97 @@
+"""Loading the ``lammps`` Python module and MPI in-process.
+
+The ``mpich`` wheel installs ``libmpi.so.12`` in ``<venv>/lib``, which is not
+on the dynamic loader's path, so ``import lammps; lammps.lammps()`` fails in a
+plain Python process. :func:`load_lammps` preloads that library with
+``RTLD_GLOBAL`` (found through the wheel's own file list) before importing
+mpi4py and lammps. Under ``mpirun -np N`` every rank then runs LAMMPS on
+``MPI.COMM_WORLD``.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import os
+
+from eild_lmp._plugin_sources import LAMMPS_WHEEL, mpich_file
+from eild_lmp.errors import EildError
+
+
+@functools.cache
+def _preload_libmpi() -> str | None:
+    """Load the mpich wheel's libmpi globally; return its path (None if not a wheel install)."""
+    path = mpich_file("libmpi.so.12")
+    if path is None:
+        return None
+    ctypes.CDLL(str(path), mode=ctypes.RTLD_GLOBAL)
+    return str(path)
+
+
+@functools.cache
+def mpi():
+    """The ``mpi4py.MPI`` module, with MPI initialised."""
+    _preload_libmpi()
+    try:
+        from mpi4py import MPI
+    except ImportError as err:  # pragma: no cover - dependency
+        raise EildError(f"mpi4py is required: {err}") from err
+    return MPI
+
+
+def comm():
+    """``MPI.COMM_WORLD``."""
+    return mpi().COMM_WORLD
+
+
+def rank() -> int:
+    return comm().Get_rank()
+
+
+def size() -> int:
+    return comm().Get_size()
+
+
+@functools.cache
+def lammps_module():
+    """The imported ``lammps`` package (after the libmpi fix)."""
+    mpi()
+    try:
+        import lammps
+    except ImportError as err:
+        raise EildError(
+            f"the lammps Python module is not installed ({err}); "
+            f"install eild-lmp with its dependencies ({LAMMPS_WHEEL})"
+        ) from err
+    return lammps
+
+
+def new_lammps(log: str | os.PathLike | None = None, screen: bool = False, args=(), world=None):
+    """A LAMMPS instance on ``world`` (default ``MPI.COMM_WORLD``).
+
+    Parameters
+    ----------
+    log
+        LAMMPS log file, or None for no log.
+    screen
+        Echo LAMMPS output to the terminal.
+    args
+        Extra command-line arguments (e.g. ``["-var", "outdir", "run"]``).
+    world
+        An mpi4py communicator; ``MPI.COMM_SELF`` gives a serial instance.
+    """
+    lmp_mod = lammps_module()
+    cmdargs = ["-log", str(log) if log else "none"]
+    if not screen:
+        cmdargs += ["-screen", "none"]
+    cmdargs += [str(a) for a in args]
+    return lmp_mod.lammps(cmdargs=cmdargs, comm=world if world is not None else comm())
+
+
+def lammps_version() -> str:
+    """LAMMPS version as 'YYYYMMDD' from a throw-away serial instance."""
+    lmp = new_lammps(world=mpi().COMM_SELF)
+    try:
+        return str(lmp.version())
+    finally:
+        lmp.close()

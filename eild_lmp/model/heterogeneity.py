@@ -1,0 +1,177 @@
+"""The per-bond cross-section factor alpha_w and how it enters the bond area.
+
+alpha_w is drawn once per bond, in the bond order of the specimen (sorted
+``(id1, id2)``), from a seeded generator, then *clamped* to
+``[cutoff_min, cutoff_max]`` exactly as Yade clamps its own Weibull draw
+(values outside are set to the cutoff, not redrawn). A Weibull shape of
+``inf`` is the homogeneous model: alpha_w = 1 for every bond.
+
+The area rule is kept here, in one place (:func:`cross_section`):
+
+* ``"radius"`` (Yade 2023.02a, the default): ``A = pi (alpha_w r_min)^2``;
+* ``"area"`` (the paper's equation 12): ``A = alpha_w pi r_min^2``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from eild_lmp.errors import InputError
+
+
+def draw_alpha(
+    n: int,
+    shape: float,
+    scale: float = 1.0,
+    cutoff_min: float = 0.1,
+    cutoff_max: float = 10.0,
+    seed: int = 12345,
+) -> np.ndarray:
+    """Draw alpha_w for ``n`` bonds from a clamped Weibull distribution.
+
+    Parameters
+    ----------
+    n
+        Number of bonds.
+    shape
+        Weibull shape k > 0; ``math.inf`` gives alpha_w = 1 (no heterogeneity).
+    scale
+        Weibull scale lambda > 0.
+    cutoff_min, cutoff_max
+        Clamp bounds: draws outside are set to the bound.
+    seed
+        Seed of ``numpy.random.default_rng``.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        alpha_w [-].
+    """
+    if math.isinf(shape):
+        return np.ones(n)
+    if not shape > 0 or not scale > 0:
+        raise InputError(f"Weibull shape and scale must be > 0, got {shape}, {scale}")
+    rng = np.random.default_rng(seed)
+    return np.clip(rng.weibull(shape, n) * scale, cutoff_min, cutoff_max)
+
+
+def draw_empirical(
+    n: int, lengths: np.ndarray, cutoff_min: float, cutoff_max: float, seed: int
+) -> np.ndarray:
+    """Draw alpha_w by resampling measured edge lengths normalised by their mean.
+
+    Parameters
+    ----------
+    n
+        Number of bonds.
+    lengths
+        Measured grain edge-interaction lengths (any unit).
+    cutoff_min, cutoff_max
+        Clamp bounds.
+    seed
+        Seed of ``numpy.random.default_rng``.
+    """
+    lengths = np.asarray(lengths, float)
+    if lengths.size < 3 or not np.all(lengths > 0):
+        raise InputError("empirical sampling needs at least 3 positive edge lengths")
+    rng = np.random.default_rng(seed)
+    return np.clip(rng.choice(lengths / lengths.mean(), size=n, replace=True), cutoff_min, cutoff_max)
+
+
+def cross_section(alpha: np.ndarray, r_min: np.ndarray, rule: str = "radius") -> np.ndarray:
+    """Bond cross-section area [m^2] from alpha_w and the smaller radius.
+
+    Parameters
+    ----------
+    alpha
+        alpha_w per bond [-].
+    r_min
+        ``min(Ra, Rb)`` per bond [m].
+    rule
+        ``"radius"``: ``pi (alpha r_min)^2`` (Yade); ``"area"``: ``alpha pi r_min^2`` (paper eq. 12).
+    """
+    if rule == "radius":
+        return np.pi * (alpha * r_min) ** 2
+    if rule == "area":
+        return alpha * np.pi * r_min**2
+    raise InputError(f"unknown area rule {rule!r} (expected 'radius' or 'area')")
+
+
+def read_alpha_file(path: str | Path, pairs_i: np.ndarray, pairs_j: np.ndarray) -> np.ndarray:
+    """Read ``id1 id2 alpha`` lines (0-based particle indices) and map them onto bonds.
+
+    Parameters
+    ----------
+    path
+        Text file, ``#`` comments allowed.
+    pairs_i, pairs_j
+        The specimen's bonds (``i < j``), in bond order.
+
+    Returns
+    -------
+    ndarray
+        alpha_w per bond, in bond order.
+
+    Raises
+    ------
+    InputError
+        A malformed line, a pair that is not a bond of the specimen (naming the
+        line), a bond with no alpha, or a non-positive alpha.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise InputError(f"cannot read alpha file: {err}", str(path)) from None
+    n_particles = int(max(pairs_i.max(initial=-1), pairs_j.max(initial=-1))) + 1
+    keys = pairs_i.astype(np.int64) * n_particles + pairs_j
+    alpha = np.full(len(keys), np.nan)
+    order = np.argsort(keys)
+    sorted_keys = keys[order]
+    for lineno, line in enumerate(text.splitlines(), start=1):
+        body = line.split("#", 1)[0].strip()
+        if not body:
+            continue
+        parts = body.split()
+        if len(parts) != 3:
+            raise InputError(f"line {lineno}: expected 'id1 id2 alpha', got {body!r}", str(path))
+        try:
+            a, b, val = int(parts[0]), int(parts[1]), float(parts[2])
+        except ValueError:
+            raise InputError(f"line {lineno}: not 'int int float': {body!r}", str(path)) from None
+        if not (math.isfinite(val) and val > 0):
+            raise InputError(f"line {lineno}: alpha must be a finite number > 0, got {val}", str(path))
+        lo, hi = min(a, b), max(a, b)
+        key = lo * n_particles + hi
+        pos = np.searchsorted(sorted_keys, key)
+        if lo < 0 or hi >= n_particles or pos >= len(sorted_keys) or sorted_keys[pos] != key:
+            raise InputError(
+                f"line {lineno}: pair ({a}, {b}) is not a bond of this specimen "
+                "(wrong packing or interaction_range?)",
+                str(path),
+            )
+        alpha[order[pos]] = val
+    missing = np.flatnonzero(np.isnan(alpha))
+    if len(missing):
+        k = missing[0]
+        raise InputError(
+            f"{len(missing)} bonds have no alpha, e.g. ({pairs_i[k]}, {pairs_j[k]})", str(path)
+        )
+    return alpha
+
+
+def load_eild(path: str | Path) -> dict:
+    """Read an ``eild.json`` written by ``eild-lmp eild`` (shape, scale, edge lengths)."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as err:
+        raise InputError(f"cannot read EILD result: {err}", str(path)) from None
+    for key in ("shape", "scale"):
+        if not isinstance(data.get(key), (int, float)) or not data[key] > 0:
+            raise InputError(f"'{key}' must be a positive number", str(path))
+    return data

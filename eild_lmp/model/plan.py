@@ -1,0 +1,238 @@
+"""Everything a run needs that follows from the scene and the specimen.
+
+:func:`make_plan` resolves every ``"auto"`` of the scene into numbers (time
+step, loader geometry, stop rule, windows, box, contact stiffnesses). The deck
+writer and the runner both read this one :class:`RunPlan`, so a deck run by
+plain ``lmp`` and a run through eild-lmp do the same thing.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from eild_lmp.model.loading import ThreePointBending, flexural_period, three_point_bending
+from eild_lmp.scene import Scene
+from eild_lmp.model.specimen import Specimen
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """Resolved numerical settings of one run (SI units).
+
+    Attributes
+    ----------
+    dt, dt_critical : float
+        Time step and critical step [s].
+    geometry : ThreePointBending
+        Loader positions.
+    box_lo, box_hi : tuple of float
+        Simulation box [m].
+    piston_velocity : float
+        [m/s]
+    record_every : int
+        Load record interval [steps].
+    smooth_records : int
+        Records in the stop rule's moving average.
+    smoothing_window : float
+        Its length [s].
+    stop_fraction : float
+        Stop when the smoothed load falls below this share of its peak.
+    persist_records, min_breaks : int
+        Stop-rule persistence and minimum break count.
+    max_steps : int
+        Hard limit on loading steps (from the maximum deflection).
+    post_steps : int
+        Steps after the stop (flush AE windows).
+    skin, comm_cutoff : float
+        Neighbour skin and ghost cutoff [m].
+    contact_kn, contact_kt, contact_mu : float
+        Sphere-sphere contact (after breakage or between unbonded spheres).
+    wall_mu : float
+        Sphere-loader friction coefficient (the walls' stiffness follows from E and nu of both).
+    damping : float
+        Local (Cundall) damping.
+    vp : float
+        P-wave speed sqrt(E/rho) [m/s].
+    ae_mode : str
+        ``"record"`` or ``"online"`` (``auto`` resolved on the bond count).
+    ae_lambda_max : float
+        Largest AE window factor recorded.
+    ae_window_steps : int
+        Steps recorded after each break, floor(lambda_max 2 r_max / (vp dt)) + 2.
+    elastic_zone_radius : float
+        Bonds whose contact point lies this close to a loader's contact line never break
+        (``[loading] loader_contact = "elastic_zone"``) [m]; 0: none.
+    loader_facets : bool
+        Polygonal loaders touch a sphere once per triangular facet (Yade), not once per prism.
+    engagement_velocity : float
+        Largest speed of the engaging supports [m/s]; 0: the supports are fixed.
+    bond_law : str
+    tan_phi : float
+        tan of the friction angle.
+    """
+
+    dt: float
+    dt_critical: float
+    geometry: ThreePointBending
+    box_lo: tuple[float, float, float]
+    box_hi: tuple[float, float, float]
+    piston_velocity: float
+    record_every: int
+    smooth_records: int
+    smoothing_window: float
+    stop_fraction: float
+    persist_records: int
+    min_breaks: int
+    max_steps: int
+    post_steps: int
+    skin: float
+    comm_cutoff: float
+    contact_kn: float
+    contact_kt: float
+    contact_mu: float
+    wall_mu: float
+    damping: float
+    vp: float
+    ae_enabled: bool
+    ae_mode: str
+    ae_lambda_max: float
+    ae_window_steps: int
+    bond_law: str
+    tan_phi: float
+    wall_young: float
+    wall_poisson: float
+    young: float
+    poisson: float
+    elastic_zone_radius: float = 0.0
+    loader_facets: bool = False
+    engagement_velocity: float = 0.0
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["geometry"] = asdict(self.geometry)
+        return d
+
+
+def temporal_window(lam: float, radius_sum, vp: float, dt: float):
+    """Yade's AE temporal window ``floor(lambda (R1+R2) / (vp dt))`` [steps]."""
+    return np.floor(lam * np.asarray(radius_sum) / (vp * dt)).astype(np.int64)
+
+
+#: bonds above which ``[ae] mode = "auto"`` detects events online instead of recording energies:
+#: on the medium beam (18 511 bonds) online detection gave the same events 27 % faster
+#: (docs/performance.md); below this size recording costs little and allows any lambda later
+AE_RECORD_MAX_BONDS = 5000
+
+
+def resolve_ae_mode(mode: str, n_bonds: int) -> str:
+    """``auto`` -> ``record`` for up to :data:`AE_RECORD_MAX_BONDS` bonds, ``online`` above."""
+    if mode != "auto":
+        return mode
+    return "record" if n_bonds <= AE_RECORD_MAX_BONDS else "online"
+
+
+def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
+    """Resolve the run settings of a scene for a built specimen."""
+    mat, load, sol, stop = scene.material, scene.loading, scene.solver, scene.loading.stop
+    young = mat.young_GPa * 1e9
+    rho = mat.density_kg_m3
+    vp = math.sqrt(young / rho)
+    r = specimen.packing.radii
+    rc = specimen.contact_radii
+    x = specimen.packing.positions
+
+    dt = sol.dt_s if sol.dt_s is not None else sol.timestep_fraction * specimen.dt_critical
+    loader_r = None if load.loader_radius_mm == "auto" else load.loader_radius_mm * 1e-3
+    geom = three_point_bending(x, rc, loader_r, load.support_inset_radii, radii=r, shape=load.loader_shape,
+                               segments=load.loader_segments, pad_radii=load.bearing_pad_radii)
+
+    if stop.smoothing_window_ms == "auto":
+        window = flexural_period(geom.span, geom.height, young, rho)
+    else:
+        window = stop.smoothing_window_ms * 1e-3
+    smooth_records = max(1, int(round(window / (sol.record_every * dt))))
+
+    max_defl = geom.height / 40.0 if stop.max_deflection_mm == "auto" else stop.max_deflection_mm * 1e-3
+    max_steps = int(math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
+    if sol.max_steps is not None:
+        max_steps = min(max_steps, sol.max_steps)
+
+    lam = scene.ae.lambda_max
+    ae_window = int(temporal_window(lam, 2.0 * r.max(), vp, dt)) + 2
+    if stop.post_steps == "auto":
+        post = 2 * int(temporal_window(lam, 2.0 * r.mean(), vp, dt)) + 2
+    else:
+        post = int(stop.post_steps)
+
+    skin = 0.1 * r.min() if sol.neighbor_skin_mm == "auto" else sol.neighbor_skin_mm * 1e-3
+    comm_cutoff = float(specimen.bonds.d0.max(initial=0.0)) * 1.05 + skin
+    comm_cutoff = max(comm_cutoff, 2.0 * rc.max() + skin)
+
+    # sphere-sphere contact: Yade's kn for two spheres of the mean radius
+    r_mean = float(rc.mean())
+    kn_c = young * r_mean
+    mu = math.tan(math.radians(mat.friction_deg))
+    # sphere-loader contact as Yade's facet contact: the plugin's walls take E and nu of both sides
+    e_w, nu_w = load.wall_young_GPa * 1e9, load.wall_poisson
+    nu_s = mat.ks_over_kn
+    mu_w = math.tan(math.radians(min(load.wall_friction_deg, mat.friction_deg)))
+
+    lo, hi = specimen.packing.aabb()
+    size = hi - lo
+    margin = 0.5 * float(size.max())
+    box_lo = lo - margin
+    box_hi = hi + margin
+    box_lo[2] = min(box_lo[2], min(geom.support_z) - 2 * geom.loader_radius)
+    box_hi[2] = max(box_hi[2], geom.piston_z + 2 * geom.loader_radius)
+    return RunPlan(
+        dt=float(dt),
+        dt_critical=float(specimen.dt_critical),
+        geometry=geom,
+        box_lo=tuple(float(v) for v in box_lo),
+        box_hi=tuple(float(v) for v in box_hi),
+        piston_velocity=float(load.piston_velocity_m_s),
+        record_every=int(sol.record_every),
+        smooth_records=smooth_records,
+        smoothing_window=float(window),
+        stop_fraction=float(stop.post_peak_fraction),
+        persist_records=int(stop.persist_records),
+        min_breaks=int(stop.min_breaks),
+        max_steps=max_steps,
+        post_steps=post,
+        skin=float(skin),
+        comm_cutoff=float(comm_cutoff),
+        contact_kn=float(kn_c),
+        contact_kt=float(mat.ks_over_kn * kn_c),
+        contact_mu=float(mu),
+        wall_mu=float(mu_w),
+        damping=float(sol.damping),
+        vp=float(vp),
+        ae_enabled=bool(scene.ae.enabled),
+        ae_mode=resolve_ae_mode(scene.ae.mode, specimen.n_bonds),
+        ae_lambda_max=float(lam),
+        ae_window_steps=ae_window,
+        bond_law=sol.bond_law,
+        tan_phi=float(mu),
+        wall_young=float(e_w),
+        wall_poisson=float(nu_w),
+        young=float(young),
+        poisson=float(nu_s),
+        elastic_zone_radius=(float(load.elastic_zone_radii * geom.loader_radius)
+                             if load.loader_contact == "elastic_zone" else 0.0),
+        loader_facets=load.loader_shape == "polygon" and load.polygon_contacts == "facets",
+        engagement_velocity=float(load.engagement_velocity_m_s) if load.support_engagement else 0.0,
+    )
+
+
+def elastic_zone_bonds(specimen: Specimen, plan: RunPlan) -> np.ndarray:
+    """Sorted ids of the bonds that stay elastic near the loaders (empty without an elastic zone)."""
+    if plan.elastic_zone_radius <= 0:
+        return np.empty(0, np.int64)
+    from eild_lmp.model.loading import distance_to_loaders
+
+    cp = specimen.bonds.contact_points(specimen.packing.positions)
+    near = distance_to_loaders(cp[:, 0], cp[:, 2], plan.geometry) <= plan.elastic_zone_radius
+    return np.flatnonzero(near).astype(np.int64)

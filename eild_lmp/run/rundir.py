@@ -1,0 +1,121 @@
+"""The run directory: the contract between a run and everything that reads it.
+
+Layout (all CSV are comma separated with a header; SI units in column names)::
+
+    scene.toml      the resolved scene (every default filled in)
+    summary.json    results and provenance (see eild_lmp.run.summary)
+    load.csv        step,time_s,deflection_mm,load_N,broken_tensile,broken_shear
+    bonds.csv       bond_id,id1,id2,r1_m,r2_m,d0_m,kn_N_m,ks_N_m,alpha,area_m2,fn_max_N,fs_max_N
+    breaks.csv      step,time_s,bond_id,id1,id2,x_m,y_m,z_m,mode,fn_N,fs_N
+    particles.csv   id,x_m,y_m,z_m,r_m (initial)
+    deck/           specimen.data, bond_coeffs.lmp, setup.lmp, in.eild
+    log.lammps      the LAMMPS log
+    load.raw        LAMMPS's own load record (fix ave/time)
+    ae/             in-run acoustic-emission records (when [ae] enabled)
+
+Every file is written to a temporary name and renamed when complete
+(:mod:`eild_lmp._io`), so a killed run never leaves a truncated CSV that
+looks complete.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from pathlib import Path
+from typing import Any
+
+from eild_lmp._io import write_text
+from eild_lmp.errors import InputError, OutputExistsError
+
+#: files whose presence marks a directory as an eild-lmp run or deck directory
+MARKERS = ("scene.toml", "deck")
+
+
+class RunDirectory:
+    """Paths of one run directory.
+
+    Parameters
+    ----------
+    path
+        The directory.
+    """
+
+    def __init__(self, path: str | os.PathLike):
+        self.path = Path(path).resolve()
+
+    def __truediv__(self, name: str) -> Path:
+        return self.path / name
+
+    scene = property(lambda self: self.path / "scene.toml")
+    summary = property(lambda self: self.path / "summary.json")
+    load = property(lambda self: self.path / "load.csv")
+    bonds = property(lambda self: self.path / "bonds.csv")
+    breaks = property(lambda self: self.path / "breaks.csv")
+    particles = property(lambda self: self.path / "particles.csv")
+    deck = property(lambda self: self.path / "deck")
+    log = property(lambda self: self.path / "log.lammps")
+    ae = property(lambda self: self.path / "ae")
+
+    def exists(self) -> bool:
+        return self.path.exists() and any(self.path.iterdir())
+
+    def is_run_directory(self) -> bool:
+        return any((self.path / m).exists() for m in MARKERS)
+
+    def read_summary(self) -> dict[str, Any]:
+        if not self.summary.is_file():
+            raise InputError(f"not a finished run directory (no summary.json): {self.path}")
+        return json.loads(self.summary.read_text(encoding="utf-8"))
+
+
+def prepare_output(path: str | os.PathLike, force: bool = False) -> RunDirectory:
+    """Check that ``path`` may be written, before any expensive work.
+
+    Parameters
+    ----------
+    path
+        Output directory.
+    force
+        Replace an existing eild-lmp run/deck directory. A non-empty directory
+        that is not one is never removed, even with ``force``.
+
+    Raises
+    ------
+    OutputExistsError
+        ``path`` exists and is not empty (and ``force`` is not set, or it is
+        not an eild-lmp directory).
+    """
+    rd = RunDirectory(path)
+    if rd.path.exists() and not rd.path.is_dir():
+        raise OutputExistsError(f"output path exists and is not a directory: {rd.path}")
+    if rd.exists():
+        if not force:
+            raise OutputExistsError(
+                f"output directory exists and is not empty: {rd.path} "
+                "(choose another --out, or pass --force to replace it)"
+            )
+        if not rd.is_run_directory():
+            raise OutputExistsError(
+                f"refusing to replace {rd.path}: it is not an eild-lmp run or deck directory"
+            )
+    return rd
+
+
+def clear_for_writing(rd: RunDirectory, force: bool) -> None:
+    """Create the directory, removing an old run there when ``force`` allows it."""
+    if rd.exists() and force and rd.is_run_directory():
+        shutil.rmtree(rd.path)
+    rd.path.mkdir(parents=True, exist_ok=True)
+
+
+def write_scene(path: Path, scene) -> None:
+    """Write the resolved scene as TOML."""
+    import tomli_w
+
+    header = (
+        "# Resolved scene written by eild-lmp: every default filled in.\n"
+        "# `eild-lmp run` on this file repeats the run.\n"
+    )
+    write_text(path, header + tomli_w.dumps(scene.to_toml_dict()))

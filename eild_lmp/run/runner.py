@@ -1,0 +1,494 @@
+"""Running a scene: specimen -> deck -> LAMMPS -> run directory.
+
+:func:`run_scene` is what ``eild-lmp run`` does; :func:`write_deck_dir` is
+``eild-lmp deck``. Under ``mpirun -np N`` every rank calls :func:`run_scene`:
+rank 0 checks the output, builds the specimen and writes the files; all ranks
+run LAMMPS together; rank 0 writes the results.
+"""
+
+from __future__ import annotations
+
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from eild_lmp import __version__
+from eild_lmp.lammps import runtime as rt
+from eild_lmp.lammps.deck import TRAJ_COLUMNS, DeckFiles, final_frame_command, write_deck
+from eild_lmp.lammps.engine import Engine
+from eild_lmp.errors import EildError, InputError, RunFailedError
+from eild_lmp.model.plan import RunPlan, elastic_zone_bonds, make_plan
+from eild_lmp.ae.live.online import OnlineAE
+from eild_lmp.ae.live.online_plugin import PluginOnlineAE
+from eild_lmp.ae.live.recorder import AERecorder
+from eild_lmp.lammps.reporters import (
+    BpmBreakState,
+    BreakLog,
+    ElasticZoneMonitor,
+    Progress,
+    StabilityGuard,
+    StopRule,
+)
+from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output, write_scene
+from eild_lmp._io import write_csv, write_json, write_text
+from eild_lmp.scene import Scene
+from eild_lmp.model.specimen import Specimen, build_specimen
+from eild_lmp.run.summary import break_results, cumulative_modes, load_results
+from eild_lmp.run.validity import ValidityCriteria, flexural_validity, format_validity
+
+
+def _collective(fn, comm):
+    """Run ``fn`` on rank 0 and broadcast its result; raise its error on every rank.
+
+    An eild-lmp error is raised as it is on every rank; any other exception is
+    raised on rank 0 and, as an :class:`EildError` naming it, on the others, so
+    that no rank is left waiting for a broadcast that never comes.
+    """
+    result, err, foreign = None, None, None
+    if comm.Get_rank() == 0:
+        try:
+            result = fn()
+        except EildError as e:
+            err = e
+        except BaseException as e:  # noqa: BLE001 - re-raised below, after the other ranks know
+            foreign = e
+    err, failed = comm.bcast((err, None if foreign is None else f"{type(foreign).__name__}: {foreign}"), root=0)
+    if foreign is not None:
+        raise foreign
+    if failed is not None:
+        raise EildError(f"rank 0 failed: {failed}")
+    if err is not None:
+        raise err
+    return comm.bcast(result, root=0)
+
+
+def check_checkpoint_interval(every: int | None) -> None:
+    """A checkpoint interval is a positive multiple of the deck's neighbour-build grain.
+
+    The deck builds its neighbour lists at every multiple of
+    :data:`eild_lmp.lammps.deck.CHECKPOINT_GRAIN` steps; a run split there (and
+    resumed there) sees the lists the unsplit run saw, so its outputs are the
+    same to the last bit (1 rank).
+    """
+    from eild_lmp.lammps.deck import CHECKPOINT_GRAIN
+
+    if every is not None and (every <= 0 or every % CHECKPOINT_GRAIN):
+        raise InputError(f"--checkpoint-every must be a positive multiple of {CHECKPOINT_GRAIN} steps, got {every}")
+
+
+def write_outputs_of_specimen(rd: RunDirectory, scene: Scene, specimen: Specimen, plan: RunPlan) -> DeckFiles:
+    """The inputs part of a run directory: scene, particles, bonds, deck."""
+    write_scene(rd.scene, scene)
+    write_csv(rd.particles, specimen.particles_frame())
+    write_csv(rd.bonds, specimen.bonds.to_frame())
+    return write_deck(scene, specimen, plan, rd.deck)
+
+
+def write_deck_dir(scene: Scene, out: str | Path, force: bool = False) -> RunDirectory:
+    """Build the specimen and write a deck directory (no simulation).
+
+    Raises
+    ------
+    OutputExistsError
+        ``out`` exists and ``force`` is not set.
+    """
+    rd = prepare_output(out, force)
+    specimen = build_specimen(scene)
+    plan = make_plan(scene, specimen)
+    clear_for_writing(rd, force)
+    write_outputs_of_specimen(rd, scene, specimen, plan)
+    write_json(rd / "deck_info.json", _provenance(scene, specimen, plan, lammps_version=None, n_ranks=0))
+    return rd
+
+
+def _provenance(scene: Scene, specimen: Specimen, plan: RunPlan, lammps_version, n_ranks) -> dict:
+    return {
+        "eild_lmp_version": __version__,
+        "lammps_version": lammps_version,
+        "numpy_version": np.__version__,
+        "python_version": platform.python_version(),
+        "n_ranks": n_ranks,
+        "scene_name": scene.name,
+        "seeds": {"packing": scene.specimen.seed, "alpha": scene.heterogeneity.seed},
+        "n_particles": specimen.n_particles,
+        "n_bonds": specimen.n_bonds,
+        "specimen": specimen.info,
+        "plan": plan.to_dict(),
+    }
+
+
+def _read_raw_load(path: Path) -> pd.DataFrame:
+    data = np.loadtxt(path, comments="#", ndmin=2)
+    cols = ["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken", "tensile", "shear"]
+    df = pd.DataFrame(data, columns=cols[: data.shape[1]])
+    df["step"] = df["step"].astype(np.int64)
+    # a new run command (post steps, a resumed run) writes its first step again
+    return df.drop_duplicates("step", keep="last").reset_index(drop=True)
+
+
+def _breaks_frame(scene: Scene, specimen: Specimen, plan: RunPlan, log: BreakLog, modes) -> pd.DataFrame:
+    steps, bonds, points = log.arrays()
+    b = specimen.bonds
+    fn = np.full(len(bonds), np.nan)
+    fs = np.full(len(bonds), np.nan)
+    sstep = np.full(len(bonds), -1, np.int64)
+    for k, bid in enumerate(bonds):
+        rec = modes.get(int(bid)) if modes else None
+        if rec is not None:
+            _, _, fn[k], fs[k], sstep[k] = rec[:5]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        tensile_term = fn / b.fn_max[bonds]
+        shear_term = fs / b.fs_max[bonds]
+    mode = np.where(np.isnan(fn), "unknown", np.where(tensile_term >= shear_term, "tensile", "shear"))
+    if modes and len(next(iter(modes.values()))) > 5:  # the bond law said which criterion failed
+        mode = np.array([{1: "tensile", 2: "shear"}[modes[int(k)][5]] for k in bonds], dtype=object)
+    known = sstep >= 0
+    df = pd.DataFrame(
+        {
+            "step": steps,
+            "time_s": steps * plan.dt,
+            "bond_id": bonds,
+            "id1": b.id1[bonds],
+            "id2": b.id2[bonds],
+            "x_m": points[:, 0],
+            "y_m": points[:, 1],
+            "z_m": points[:, 2],
+            "mode": mode,
+            # the force that broke the bond (its state in the break step)
+            "fn_N": np.where(known, fn, np.nan),
+            "fs_N": np.where(known, fs, np.nan),
+            "state_step": sstep,
+        }
+    )
+    return df.sort_values(["step", "bond_id"], kind="stable").reset_index(drop=True)
+
+
+def run_scene(
+    scene: Scene,
+    out: str | Path,
+    force: bool = False,
+    progress: bool | None = None,
+    checkpoint_every: int | None = None,
+    comm=None,
+) -> dict:
+    """Run a scene and write its run directory.
+
+    Parameters
+    ----------
+    scene
+        A validated scene.
+    out
+        Run directory (must not exist or be empty, unless ``force``).
+    force
+        Replace an existing run directory.
+    progress
+        Show a progress bar (default: the scene's ``[output] progress``).
+    checkpoint_every
+        Write a restartable checkpoint every this many steps (``eild-lmp resume``).
+    comm
+        The mpi4py communicator to run on (default ``MPI.COMM_WORLD``).
+
+    Returns
+    -------
+    dict
+        The summary written to ``summary.json`` (on every rank).
+
+    Raises
+    ------
+    InputError
+        Bad input, found before any simulation.
+    RunFailedError
+        The run went unstable or LAMMPS failed; partial outputs and a summary
+        with ``status = "failed"`` are kept.
+    """
+    t_start = time.perf_counter()
+    comm = comm if comm is not None else rt.comm()
+    check_checkpoint_interval(checkpoint_every)
+    rd = _collective(lambda: prepare_output(out, force), comm)
+
+    def build():
+        specimen = build_specimen(scene)
+        plan = make_plan(scene, specimen)
+        clear_for_writing(rd, force)
+        files = write_outputs_of_specimen(rd, scene, specimen, plan)
+        write_json(rd.summary, {"status": "running", "scene": scene.name,
+                                "note": "the run has not finished (or was killed): see checkpoint/"})
+        return specimen, plan, files
+
+    specimen, plan, files = _collective(build, comm)
+    return _execute(scene, rd, specimen, plan, files.setup, progress, checkpoint_every, t_start, resume=None,
+                    comm=comm)
+
+
+def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_every: int | None = None,
+               comm=None) -> dict:
+    """Continue a checkpointed run where its last checkpoint left it (``eild-lmp resume``).
+
+    Outputs written after the checkpoint by the interrupted run (load records,
+    AE chunks) are discarded first, so the continued run writes them again.
+    """
+    import json
+    import pickle
+
+    from eild_lmp.scene import load_scene
+
+    t_start = time.perf_counter()
+    comm = comm if comm is not None else rt.comm()
+    check_checkpoint_interval(checkpoint_every)
+    rd = RunDirectory(run_dir)
+
+    def load():
+        latest = rd / "checkpoint" / "latest.json"
+        if not latest.is_file():
+            raise InputError(f"{rd.path} has no checkpoint (run it with --checkpoint-every N)")
+        if rd.summary.is_file() and json.loads(rd.summary.read_text()).get("status") == "completed":
+            raise InputError(f"{rd.path} already completed; nothing to resume")
+        info = json.loads(latest.read_text())
+        scene = load_scene(rd.scene)
+        specimen = build_specimen(scene)
+        kn = pd.read_csv(rd.bonds, usecols=["kn_N_m"])["kn_N_m"].to_numpy()
+        if len(kn) != specimen.n_bonds or not np.array_equal(kn, specimen.bonds.kn):
+            raise InputError(f"the scene no longer builds the specimen of {rd.path} (bonds.csv differs)")
+        plan = make_plan(scene, specimen)
+        state = pickle.loads((rd / "checkpoint" / info["state"]).read_bytes())
+        # forget what the killed run wrote after the checkpoint
+        raw = rd / "load.raw"
+        if raw.is_file():
+            lines = raw.read_text().splitlines(keepends=True)
+            kept = [l for l in lines if l.startswith("#") or (l.strip() and int(float(l.split()[0])) <= info["step"])]
+            write_text(raw, "".join(kept))
+        chunks = state["states"].get("AERecorder", {}) or {}
+        for f in sorted(rd.ae.glob("energy_*.npz")) if rd.ae.is_dir() else []:
+            if int(f.stem.split("_")[1]) >= chunks.get("chunks", 0):
+                f.unlink()
+        return scene, specimen, plan, info, state
+
+    scene, specimen, plan, info, state = _collective(load, comm)
+    restart = rd / "checkpoint" / info["restart"]
+    return _execute(scene, rd, specimen, plan, rd.deck / "resume.lmp", progress, checkpoint_every, t_start,
+                    resume={"restart": restart, "step": info["step"], "states": state["states"]}, comm=comm)
+
+
+def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, t_start, resume, comm) -> dict:
+    rank, size = comm.Get_rank(), comm.Get_size()
+    t_setup = time.perf_counter() - t_start
+    # bpm break states (read at the break step) and AE windows need every step; above the
+    # critical step a blow-up takes a few steps, so the stability guard looks at every one
+    guard_every = 1 if plan.dt > plan.dt_critical else plan.record_every
+    per_step = plan.bond_law == "bpm_rotational" or plan.ae_enabled or guard_every == 1
+    every = 1 if per_step else plan.record_every
+    from eild_lmp.lammps.plugin import plugin_path
+
+    # the installed library, whatever the deck recorded: the AE detector calls into the
+    # same file, and a resumed run uses the current bond law as it uses the current Python
+    variables = {"brk_every": every, "plugin": plugin_path()}
+    log = rd.log
+    if resume:
+        variables["restart"] = resume["restart"]
+        log = rd / f"log.resume.{resume['step']}.lammps"
+    eng = Engine(specimen, plan, setup_file, rd.path, log=log, variables=variables, comm=comm)
+    breaks = BreakLog()
+    classifier = BpmBreakState(specimen) if plan.bond_law == "bpm_rotational" else None
+    recorder = online = None
+    if plan.ae_enabled and plan.ae_mode == "record":
+        recorder = AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, rd.ae)
+    elif plan.ae_enabled:
+        # with jcfpm the plugin sums the energies: Python works only at the steps with breaks
+        detector = PluginOnlineAE if plan.bond_law == "jcfpm" else OnlineAE
+        online = detector(specimen, scene.ae.lambda_analysis, scene.ae.cluster, plan.vp, plan.dt, directory=rd.ae)
+    speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
+    guard = StabilityGuard(guard_every, speed_limit, plan.dt, plan.dt_critical, n_bonds=len(specimen.bonds),
+                           burst_steps=plan.record_every * plan.smooth_records)
+    stop = StopRule(plan)
+    show = scene.output.progress if progress is None else progress
+    bar = Progress(plan.record_every, plan.max_steps, enabled=show)
+    zone = elastic_zone_bonds(specimen, plan)
+    monitor = None
+    if len(zone):
+        b = specimen.bonds
+        monitor = ElasticZoneMonitor(zone, b.fn_max, b.fs_max, plan.tan_phi, plan.record_every)
+    eng.attach(*(r for r in (breaks, classifier, recorder, online, stop, guard, bar, monitor) if r is not None))
+    if resume:
+        eng.restore(resume["states"])
+    if scene.output.dump_every:
+        eng.lmp.command(
+            f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj {TRAJ_COLUMNS}"
+        )
+        # %g keeps 6 digits: 50 nm on a 0.1 m beam, as large as the displacements before the peak
+        eng.lmp.command("dump_modify traj sort id format float %.10g" + (" append yes" if resume else ""))
+
+    warnings = []
+    if plan.dt > plan.dt_critical:
+        warnings.append(f"dt = {plan.dt:.4g} s is {plan.dt / plan.dt_critical:.2f} x the critical step "
+                        f"{plan.dt_critical:.4g} s: the run may go unstable (the shipped scenes do at 2 x)")
+    if rank == 0:
+        for w in warnings:
+            print(f"eild-lmp: warning: {w}", file=sys.stderr, flush=True)
+    status, failure, info = "completed", None, {}
+    try:
+        info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint")
+        if info["stopped_by"] == "abort":
+            status, failure = "failed", info["abort_reason"]
+    except RunFailedError as err:
+        status, failure = "failed", str(err)
+        try:
+            info = {"steps": eng.current_step(), "stopped_by": "failure"}
+        except Exception:  # LAMMPS may be unusable after its error
+            info = {"stopped_by": "failure"}
+    if scene.output.dump_every:
+        try:
+            eng.lmp.command("undump traj")
+            if eng.current_step() % scene.output.dump_every:
+                eng.lmp.command(final_frame_command(f"{rd.path}/traj.lammpstrj"))
+        except Exception:  # LAMMPS may be unusable after its error: keep the frames written
+            pass
+    modes = classifier.gathered(eng) if classifier is not None else breaks.law_states()
+    ae_nearby = recorder.gathered_nearby(eng) if recorder is not None else None
+    ae_online = online.write(eng) if online is not None else None
+    zone_records = monitor.gathered(eng) if monitor is not None else None
+    lammps_version = str(eng.lmp.version())
+    eng.close()
+    import resource
+
+    peak_mb = comm.gather(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, root=0)
+
+    summary = None
+    if rank == 0:
+        summary = _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, size)
+        if monitor is not None:
+            summary["elastic_zone"] = _write_elastic_zone(rd, specimen, plan, zone, zone_records,
+                                                          summary.get("step_at_peak"))
+        if ae_nearby is not None:
+            summary["ae_recording"] = recorder.write(rd.ae, ae_nearby, vp=plan.vp, dt=plan.dt)
+        if ae_online is not None:
+            summary["ae_recording"] = ae_online
+        summary["wall_s"] = time.perf_counter() - t_start
+        summary["wall_setup_s"] = t_setup
+        summary["memory_peak_mb_per_rank"] = [round(m, 1) for m in peak_mb]
+        summary["checkpoint_every"] = checkpoint_every
+        summary["warnings"] = warnings
+        if resume:
+            summary["resumed_from_step"] = resume["step"]
+        write_json(rd.summary, summary)
+    summary = comm.bcast(summary, root=0)
+    if status == "failed":
+        raise RunFailedError(f"{failure} (partial outputs kept in {rd.path})")
+    return summary
+
+
+def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, n_ranks) -> dict:
+    raw_load = rd / "load.raw"
+    load = _read_raw_load(raw_load) if raw_load.is_file() else pd.DataFrame(
+        columns=["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken"]
+    )
+    brk = _breaks_frame(scene, specimen, plan, breaks, modes)
+    write_csv(rd.breaks, brk)
+    tens, shear = cumulative_modes(load["step"].to_numpy(), brk)
+    load_csv = pd.DataFrame(
+        {
+            "step": load["step"].astype(np.int64),
+            "time_s": load["time_s"],
+            "deflection_mm": load["deflection_m"] * 1e3,
+            "load_N": load["load_N"],
+            "broken_tensile": tens,
+            "broken_shear": shear,
+            "reaction1_N": load["support1_N"],
+            "reaction2_N": load["support2_N"],
+        }
+    )
+    write_csv(rd.load, load_csv)
+    res = load_results(load_csv, plan.geometry, plan.smooth_records)
+    counts = break_results(brk, res.get("step_at_peak"))
+    validity = None
+    if res.get("step_at_peak") is not None:
+        validity = flexural_validity(load_csv, brk, plan.geometry, res["step_at_peak"], plan.smooth_records,
+                                     ValidityCriteria(**scene.loading.validity.model_dump()))
+    summary = {
+        "status": status,
+        "failure": failure,
+        "scene": scene.name,
+        "n_particles": specimen.n_particles,
+        "n_bonds": specimen.n_bonds,
+        "dt_s": plan.dt,
+        "dt_critical_s": plan.dt_critical,
+        "steps": info.get("steps"),
+        "stopped_by": info.get("stopped_by"),
+        "wall_loading_s": info.get("wall_loading_s"),
+        "wall_run_s": info.get("wall_run_s"),
+        "wall_reporters_s": info.get("wall_reporters_s"),
+        "wall_reporters_min_s": info.get("wall_reporters_min_s"),
+        "us_per_particle_step": (
+            1e6 * info["wall_run_s"] / (specimen.n_particles * max(info["steps"], 1))
+            if info.get("wall_run_s") else None
+        ),
+        **res,
+        **counts,
+        "validity": validity,
+        "mode_rule": (
+            "bpm_rotational breaks on Fr/Fcr + |Fs|/Fcs >= 1; a break is 'tensile' when Fr/Fcr >= "
+            "|Fs|/Fcs in the force state that broke it (evaluated at the break step)"
+            if plan.bond_law == "bpm_rotational"
+            else "reported by jcfpm: tensile when the stretch exceeds Fn_max/kn, shear when "
+            "|Fs| > Fs_max + Fn tan(phi) (Mohr-Coulomb), as Yade's JCFpm"
+        ),
+        "breaks_without_state": int(np.sum(brk["state_step"] < 0)) if len(brk) else 0,
+        "span_mm": plan.geometry.span * 1e3,
+        "height_mm": plan.geometry.height * 1e3,
+        "depth_mm": plan.geometry.depth * 1e3,
+        **_provenance(scene, specimen, plan, lammps_version, n_ranks),
+    }
+    return summary
+
+
+def _write_elastic_zone(rd: RunDirectory, specimen: Specimen, plan: RunPlan, zone: np.ndarray,
+                        records: dict, step_at_peak: int | None) -> dict:
+    """``loader_zone.csv`` (the would-be breaks of the elastic zone) and the summary's numbers."""
+    b = specimen.bonds
+    ids = np.fromiter(records, np.int64, len(records))
+    rows = np.array(list(records.values()), dtype=float).reshape(-1, 4)
+    cp = b.contact_points(specimen.packing.positions)[ids] if len(ids) else np.empty((0, 3))
+    write_csv(rd / "loader_zone.csv", pd.DataFrame({
+        "bond_id": ids, "step": rows[:, 0].astype(np.int64), "mode": np.where(rows[:, 1] == 1, "tensile", "shear"),
+        "fn_N": rows[:, 2], "fs_N": rows[:, 3], "x_m": cp[:, 0], "y_m": cp[:, 1], "z_m": cp[:, 2]}))
+    pre = int(np.sum(rows[:, 0] <= step_at_peak)) if step_at_peak is not None else None
+    return {"radius_mm": plan.elastic_zone_radius * 1e3, "n_bonds": int(len(zone)),
+            "n_would_break": int(len(ids)), "n_would_break_pre_peak": pre,
+            "note": "bonds kept elastic near the loaders; a would-be break is the first record at which the "
+                    "bond's true strength was exceeded (probed every record interval); none of them is in "
+                    "breaks.csv, the load counts or the AE analysis"}
+
+
+def format_summary(s: dict) -> str:
+    """A one-screen human summary of ``summary.json``."""
+
+    def f(key, fmt="{:.4g}", unit=""):
+        v = s.get(key)
+        return "n/a" if v is None else (fmt.format(v) + unit)
+
+    lines = [
+        f"scene {s.get('scene')}: {s.get('status')}"
+        + (f" ({s.get('failure')})" if s.get("failure") else f", stopped by {s.get('stopped_by')}"),
+        f"  specimen      {s.get('n_particles')} spheres, {s.get('n_bonds')} bonds, span {f('span_mm')} mm",
+        f"  time step     {f('dt_s')} s ({f('dt_s', '{:.3g}')} / critical {f('dt_critical_s', '{:.3g}')} s), {s.get('steps')} steps",
+        f"  peak load     {f('peak_load_N', '{:.2f}', ' N')} raw at {f('deflection_at_peak_mm', '{:.4f}', ' mm')}; "
+        f"{f('peak_load_smoothed_N', '{:.2f}', ' N')} smoothed",
+        f"  strength      {f('tensile_strength_MPa', '{:.3f}', ' MPa')} (3PS/2BH^2, raw peak)",
+        f"  broken bonds  {s.get('broken_tensile')} tensile, {s.get('broken_shear')} shear "
+        f"({s.get('broken_tensile_at_peak')} / {s.get('broken_shear_at_peak')} at the peak)",
+        f"  wall time     {f('wall_s', '{:.1f}', ' s')} on {s.get('n_ranks')} rank(s), "
+        f"{f('us_per_particle_step', '{:.3g}')} us per particle-step",
+    ]
+    if s.get("validity"):
+        lines.insert(-1, f"  validity      {format_validity(s['validity'])}")
+    z = s.get("elastic_zone")
+    if z:
+        lines.insert(-1, f"  elastic zone  {z['n_bonds']} bonds within {z['radius_mm']:.3g} mm of the loaders; "
+                         f"{z['n_would_break']} would have broken ({z['n_would_break_pre_peak']} before the peak)")
+    return "\n".join(lines)
+
+
+__all__ = ["run_scene", "resume_run", "write_deck_dir", "format_summary"]

@@ -1,0 +1,95 @@
+"""Results of a run from its load and break tables (pure functions).
+
+Definitions (as the Yade reference's analyze_3pb.py, unless stated):
+
+* ``peak_load_N``: the largest raw load record; the test is dynamic at
+  0.03 m/s and the raw load oscillates, so the smoothed peak is reported too.
+* ``peak_load_smoothed_N``: the largest trailing moving average of the load
+  over ``smooth_records`` records, counted only once the window is full (the
+  same average the stop rule uses).
+* ``tensile_strength_MPa``: ``3 P S / (2 B H^2)`` with the raw peak, span S,
+  thickness B and height H of the specimen's bounding box.
+* break counts ``*_at_peak``: breaks at or before the step of the raw peak.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from eild_lmp.model.loading import ThreePointBending
+
+
+def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average over ``window`` samples (fewer at the start).
+
+    This is what LAMMPS ``fix ave/time ... ave window M`` outputs.
+    """
+    values = np.asarray(values, float)
+    c = np.concatenate([[0.0], np.cumsum(values)])
+    idx = np.arange(1, len(values) + 1)
+    lo = np.maximum(0, idx - window)
+    return (c[idx] - c[lo]) / (idx - lo)
+
+
+def load_results(load: pd.DataFrame, geometry: ThreePointBending, smooth_records: int) -> dict:
+    """Peak loads, deflections and strength from ``load.csv``-style columns.
+
+    Parameters
+    ----------
+    load
+        Columns ``step, time_s, deflection_mm, load_N``.
+    geometry
+        Loader geometry (span, height, depth).
+    smooth_records
+        Moving-average window [records].
+    """
+    if len(load) == 0:
+        return {"peak_load_N": float("nan")}
+    p = load["load_N"].to_numpy(float)
+    i = int(np.nanargmax(p))
+    sm = trailing_mean(p, smooth_records)
+    full = np.arange(len(p)) >= smooth_records - 1
+    sm_full = np.where(full, sm, -np.inf)
+    j = int(np.argmax(sm_full)) if np.any(full) else int(np.argmax(sm))
+    peak, peak_sm = float(p[i]), float(sm[j])
+    return {
+        "peak_load_N": peak,
+        "step_at_peak": int(load["step"].iloc[i]),
+        "time_at_peak_s": float(load["time_s"].iloc[i]),
+        "deflection_at_peak_mm": float(load["deflection_mm"].iloc[i]),
+        "tensile_strength_MPa": geometry.flexural_strength(peak) / 1e6,
+        "peak_load_smoothed_N": peak_sm,
+        "deflection_at_smoothed_peak_mm": float(load["deflection_mm"].iloc[j]),
+        "tensile_strength_smoothed_MPa": geometry.flexural_strength(peak_sm) / 1e6,
+        "final_load_N": float(p[-1]),
+        "final_deflection_mm": float(load["deflection_mm"].iloc[-1]),
+    }
+
+
+def break_results(breaks: pd.DataFrame, step_at_peak: int | None) -> dict:
+    """Break counts by mode, in total and up to the peak."""
+    mode = breaks["mode"].to_numpy(str) if len(breaks) else np.empty(0, str)
+    step = breaks["step"].to_numpy() if len(breaks) else np.empty(0)
+    out = {
+        "broken_tensile": int(np.sum(mode == "tensile")),
+        "broken_shear": int(np.sum(mode == "shear")),
+        "broken_total": int(len(breaks)),
+    }
+    if step_at_peak is not None:
+        pre = step <= step_at_peak
+        out["broken_tensile_at_peak"] = int(np.sum((mode == "tensile") & pre))
+        out["broken_shear_at_peak"] = int(np.sum((mode == "shear") & pre))
+    return out
+
+
+def cumulative_modes(load_steps: np.ndarray, breaks: pd.DataFrame) -> tuple[np.ndarray, np.ndarray]:
+    """Cumulative tensile and shear break counts at each load record step."""
+    if len(breaks) == 0:
+        z = np.zeros(len(load_steps), np.int64)
+        return z, z.copy()
+    out = []
+    for m in ("tensile", "shear"):
+        s = np.sort(breaks.loc[breaks["mode"] == m, "step"].to_numpy())
+        out.append(np.searchsorted(s, load_steps, side="right"))
+    return out[0], out[1]

@@ -1,0 +1,431 @@
+"""The paper's shape-parameter study: one scene, several Weibull shapes, seed replicates, one report.
+
+A study file names a base scene, the Weibull shapes to run on it and how many
+replicates (specimens) of each::
+
+    [study]
+    name = "paper_study"
+    base_scene = "three_point_bending_paper.toml"
+    shapes = [2, 4, 6, "inf"]
+    replicates = 3            # specimens per shape (--replicates overrides)
+    figure_shape = 4          # the shape of the single-shape figures (10)
+    checkpoint_every = 20000  # steps; a killed study resumes inside a case
+    claims = "claims.toml"    # the pre-registered claim definitions the report evaluates
+
+    [overrides]               # optional: scene keys replaced in every case
+    output = { dump_every = 10000 }
+
+Replicate ``r`` uses the packing seed ``base + r`` and the alpha_w seed
+``base + r`` of the base scene (replicate 0 is the base scene itself); the
+shapes of one replicate share both, so shape effects are paired differences
+on one packing. ``eild-lmp study FILE --out DIR`` runs the cases, skips
+those already completed, resumes those with a checkpoint, and writes the
+report (:mod:`eild_lmp.study.report`) when every case has ended.
+
+Under ``mpirun -np N`` the world is split into ``N / ranks_per_case``
+groups, each running its share of the cases on its own communicator: on two
+cores two one-rank cases at once cost less than one two-rank case for small
+and medium beams (docs/study.md). The share is fixed before the first case
+(cases dealt in turn, the costliest shapes first), so the division of labour
+is LAMMPS's own MPI and nothing else.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Union
+
+from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator
+
+from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError
+from eild_lmp.scene import Scene, _format_errors, load_scene, read_toml, scene_from_dict
+
+Shape = Union[float, str]
+
+
+class StudySection(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.\-]+$")]
+    description: str = ""
+    base_scene: str = Field(description="scene file of the specimen (relative to the study file)")
+    shapes: Annotated[list[Shape], Field(min_length=1)] = Field(
+        description="Weibull shape parameters of the cases; \"inf\" = homogeneous"
+    )
+    replicates: PositiveInt = Field(1, description="specimens (packing and alpha_w seeds) per shape")
+    ranks_per_case: PositiveInt = Field(1, description="MPI ranks of each case; the world runs size/this cases at once")
+    figure_shape: Shape = Field(4.0, description="shape of the single-shape figures")
+    checkpoint_every: PositiveInt | None = Field(20000, description="checkpoint interval of each case [steps]")
+    claims: str | None = Field("claims.toml", description="claim definitions the report evaluates (relative to "
+                                                          "the study file); none: no claims table")
+    yade_reference: str | None = Field(None, description="folder of Yade run_3pb.py runs shown beside ours in the "
+                                                         "report (relative to the study file; skipped if absent)")
+
+    @field_validator("shapes", mode="after")
+    @classmethod
+    def _shapes(cls, v: list[Shape]) -> list[float]:
+        out = [_shape_value(s) for s in v]
+        if len(set(out)) != len(out):
+            raise ValueError(f"shapes repeat a value: {v}")
+        return sorted(out)
+
+    @field_validator("figure_shape", mode="after")
+    @classmethod
+    def _figure_shape(cls, v: Shape) -> float:
+        return _shape_value(v)
+
+
+class StudyConfig(BaseModel):
+    """A validated study file."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    study: StudySection
+    overrides: dict[str, dict[str, Any]] = Field(default_factory=dict)
+
+
+def _shape_value(s: Shape) -> float:
+    if isinstance(s, str):
+        if s.strip().lower() in ("inf", "infinity"):
+            return math.inf
+        raise ValueError(f"a shape is a number > 0 or \"inf\", got {s!r}")
+    if not (s > 0):
+        raise ValueError(f"a shape must be > 0, got {s}")
+    return float(s)
+
+
+def shape_label(shape: float) -> str:
+    """``2.0 -> "2"``, ``inf -> "inf"``, ``2.5 -> "2.5"`` (directory and legend names)."""
+    if math.isinf(shape):
+        return "inf"
+    return f"{shape:g}"
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of a study: a replicate (specimen) and a Weibull shape.
+
+    Attributes
+    ----------
+    replicate : int
+        0-based replicate; its seeds are the base scene's plus ``replicate``.
+    shape : str
+        Shape label (``"2"``, ``"inf"``).
+    scene : Scene
+        The case's validated scene.
+    """
+
+    replicate: int
+    shape: str
+    scene: Scene
+
+    @property
+    def key(self) -> str:
+        """The case's directory below ``cases/``: ``rep00/shape_4``."""
+        return case_key(self.replicate, self.shape)
+
+
+def case_key(replicate: int, shape: str) -> str:
+    return f"rep{replicate:02d}/shape_{shape}"
+
+
+class Study:
+    """A study file resolved into one validated scene per replicate and shape.
+
+    Parameters
+    ----------
+    path
+        The study file (TOML).
+    scale
+        Multiply the specimen's length, height and depth by this factor
+        (particle sizes unchanged): a quick look at the study on a smaller beam.
+    replicates
+        Replicates per shape (default: the study file's).
+    ranks_per_case
+        MPI ranks per case (default: the study file's).
+    """
+
+    def __init__(self, path: str | Path, scale: float | None = None, replicates: int | None = None,
+                 ranks_per_case: int | None = None):
+        path = Path(path)
+        data = read_toml(path, "study file")
+        try:
+            self.config = StudyConfig.model_validate(data)
+        except ValidationError as err:
+            raise InputError(_format_errors(err).replace("invalid scene", "invalid study file"), str(path)) from None
+        if scale is not None and not (0 < scale <= 1):
+            raise InputError(f"--scale must be in (0, 1], got {scale}")
+        for flag, v in (("--replicates", replicates), ("--ranks-per-case", ranks_per_case)):
+            if v is not None and v < 1:
+                raise InputError(f"{flag} must be >= 1, got {v}")
+        self.path = path.resolve()
+        self.scale = scale
+        s = self.config.study
+        self.replicates = replicates or s.replicates
+        self.ranks_per_case = ranks_per_case or s.ranks_per_case
+        if s.figure_shape not in s.shapes:
+            raise InputError(f"[study] figure_shape = {shape_label(s.figure_shape)} is not one of the shapes "
+                             f"{[shape_label(x) for x in s.shapes]}", str(path))
+        self.claims_file = None
+        if s.claims:
+            self.claims_file = (self.path.parent / s.claims).resolve()
+            from eild_lmp.study.claims import load_claims
+
+            load_claims(self.claims_file)  # a bad claims file is an input error now, not after the runs
+        self.base = load_scene(self.path.parent / s.base_scene)
+        self.cases = [Case(r, shape_label(x), self._case_scene(x, r))
+                      for r in range(self.replicates) for x in s.shapes]
+
+    @property
+    def name(self) -> str:
+        return self.config.study.name
+
+    @property
+    def shapes(self) -> list[str]:
+        return [shape_label(x) for x in self.config.study.shapes]
+
+    def _case_scene(self, shape: float, replicate: int) -> Scene:
+        data = self.base.to_toml_dict()
+        for section, values in self.config.overrides.items():
+            if not isinstance(values, dict):
+                raise InputError(f"[overrides] {section} must be a table of scene keys", str(self.path))
+            node = data.setdefault(section, {})
+            for k, v in values.items():
+                if isinstance(v, dict) and isinstance(node.get(k), dict):
+                    node[k] = {**node[k], **v}
+                else:
+                    node[k] = v
+        het = data["heterogeneity"]
+        if het.get("alpha_file") or het.get("eild"):
+            raise InputError("the base scene fixes alpha_w (alpha_file or eild); a shape study needs weibull_shape",
+                             str(self.path))
+        het["weibull_shape"] = "inf" if math.isinf(shape) else shape
+        sp = data["specimen"]
+        if replicate:
+            if sp.get("packing_file"):
+                raise InputError("replicates need generated packings: the base scene reads a packing_file",
+                                 str(self.path))
+            sp["seed"] = sp.get("seed", 1) + replicate
+            het["seed"] = het.get("seed", 12345) + replicate
+        if self.scale is not None and self.scale != 1:
+            if sp.get("packing_file"):
+                raise InputError("--scale cannot shrink a specimen read from a packing_file", str(self.path))
+            for k in ("length_mm", "height_mm", "depth_mm"):
+                sp[k] = sp[k] * self.scale
+            lr = data["loading"].get("loader_radius_mm")
+            if isinstance(lr, (int, float)):
+                data["loading"]["loader_radius_mm"] = lr * self.scale
+        label = shape_label(shape)
+        data["name"] = f"{self.name}_shape{label}" + (f"_rep{replicate:02d}" if self.replicates > 1 else "")
+        data["description"] = (f"{self.name}: {self.base.name} with Weibull shape {label}, replicate {replicate}"
+                               + (f", specimen scaled by {self.scale:g}" if self.scale not in (None, 1) else ""))
+        return scene_from_dict(data, base=self.path.parent,
+                               source=f"{self.path} (case shape {label}, replicate {replicate})")
+
+    def resolved(self) -> dict:
+        """What identifies the study's cases (compared when an output directory is reused).
+
+        More replicates than an earlier run of the same study extend it: the
+        comparison looks at the cases both have.
+        """
+        st = self.config.study.model_dump(mode="json")
+        st["shapes"] = self.shapes  # JSON has no infinity
+        st["figure_shape"] = shape_label(self.config.study.figure_shape)
+        st["replicates"], st["ranks_per_case"] = self.replicates, self.ranks_per_case
+        yade = self.config.study.yade_reference
+        return {"study": st, "scale": self.scale, "claims_file": str(self.claims_file) if self.claims_file else None,
+                "yade_reference": str((self.path.parent / yade).resolve()) if yade else None,
+                "cases": {c.key: c.scene.to_toml_dict() for c in self.cases}}
+
+
+def case_status(run_dir: Path) -> str:
+    """``"missing"``, ``"completed"``, ``"failed"``, ``"resumable"`` (has a checkpoint) or ``"incomplete"``."""
+    summ = run_dir / "summary.json"
+    if not run_dir.exists():
+        return "missing"
+    status = json.loads(summ.read_text()).get("status") if summ.is_file() else None
+    if status == "completed":
+        return "completed"
+    if status == "failed":
+        return "failed"
+    if (run_dir / "checkpoint" / "latest.json").is_file():
+        return "resumable"
+    return "incomplete"
+
+
+def prepare_study_dir(study: Study, out: str | Path) -> Path:
+    """Create the study directory, or check that an existing one holds this same study.
+
+    Raises
+    ------
+    OutputExistsError
+        ``out`` exists and is not this study's directory (other file, other
+        shapes, scale, scene settings, or a case both have that differs).
+    """
+    out = Path(out)
+    marker = out / "study.json"
+    want = json.loads(json.dumps(study.resolved()))
+    if out.exists():
+        if not out.is_dir():
+            raise OutputExistsError(f"{out} exists and is not a directory")
+        if marker.is_file():
+            have = json.loads(marker.read_text())
+            diff = []
+            for k in want:
+                if k == "cases":
+                    common = set(want["cases"]) & set(have.get("cases", {}))
+                    if not common or any(want["cases"][c] != have["cases"][c] for c in common):
+                        diff.append("cases")
+                elif k == "study":
+                    ignore = ("replicates", "ranks_per_case")
+                    a = {x: v for x, v in want["study"].items() if x not in ignore}
+                    b = {x: v for x, v in (have.get("study") or {}).items() if x not in ignore}
+                    if a != b:
+                        diff.append("study")
+                elif json.dumps(want[k], sort_keys=True) != json.dumps(have.get(k), sort_keys=True):
+                    diff.append(k)
+            if diff:
+                raise OutputExistsError(
+                    f"{out} holds another study (differs in {', '.join(diff)}); choose another --out"
+                )
+        elif any(out.iterdir()):
+            raise OutputExistsError(f"{out} exists, is not empty and is not a study directory")
+    return out
+
+
+def assign_cases(cases: list[Case], groups: int) -> list[list[Case]]:
+    """Deal the cases to ``groups`` groups in turn, the most heterogeneous (costliest) shapes first.
+
+    A lower Weibull shape breaks more bonds and detects more AE events, so it
+    runs longer; dealing those first spreads them over the groups.
+    """
+    def cost_order(c: Case):
+        shape = math.inf if c.shape == "inf" else float(c.shape)
+        return (shape, c.replicate)
+
+    out: list[list[Case]] = [[] for _ in range(groups)]
+    for k, c in enumerate(sorted(cases, key=cost_order)):
+        out[k % groups].append(c)
+    return out
+
+
+def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed: bool = False,
+              report: bool = True) -> dict:
+    """Run (or continue) every case of a study, then write its report.
+
+    Parameters
+    ----------
+    study
+        The resolved study.
+    out
+        Study directory: ``study.json``, ``cases/repNN/shape_<label>/`` (run
+        directories), ``claims.json``, ``report.md``, ``report.html``, ``figures/``.
+    progress
+        Progress bars of the cases (only when one case runs at a time).
+    retry_failed
+        Run again the cases whose earlier run failed (otherwise they are
+        reported as failed and skipped).
+    report
+        Write the report when every case has ended.
+
+    Returns
+    -------
+    dict
+        ``cases``: ``{case key: status}`` after the study; ``report``: path or None.
+    """
+    from eild_lmp.lammps import runtime as rt
+    from eild_lmp.run.runner import _collective
+
+    world = rt.comm()
+    k = study.ranks_per_case
+    if world.Get_size() % k:
+        raise InputError(f"{world.Get_size()} MPI ranks cannot be split into cases of {k} ranks "
+                         "(--ranks-per-case must divide the rank count)")
+    groups = world.Get_size() // k
+    color = world.Get_rank() // k
+    comm = world.Split(color, world.Get_rank()) if groups > 1 else world
+    out = _collective(lambda: prepare_study_dir(study, out), world)
+
+    def start():
+        (out / "cases").mkdir(parents=True, exist_ok=True)
+        from eild_lmp._io import write_json
+
+        write_json(out / "study.json", study.resolved())
+
+    _collective(start, world)
+    mine = assign_cases(study.cases, groups)[color]
+    head = comm.Get_rank() == 0
+    prefix = f"[{study.name}" + (f" group {color}/{groups}]" if groups > 1 else "]")
+
+    def say(msg):
+        if head:
+            print(f"{prefix} {msg}", flush=True)
+
+    statuses = {}
+    for case in mine:
+        statuses[case.key] = _run_case(study, case, out / "cases" / case.key, comm, say,
+                                       progress=progress and groups == 1, retry_failed=retry_failed)
+    parts = world.gather(statuses if head else {}, root=0)
+    result = {"cases": {}, "report": None}
+    if world.Get_rank() == 0:
+        for p in parts:
+            result["cases"].update(p)
+        result["cases"] = {c.key: result["cases"].get(c.key, "missing") for c in study.cases}
+        if report and all(v in ("completed", "failed") for v in result["cases"].values()) and \
+                any(v == "completed" for v in result["cases"].values()):
+            from eild_lmp.study.report import write_report
+
+            result["report"] = str(write_report(out))
+    if groups > 1:
+        comm.Free()
+    return world.bcast(result, root=0)
+
+
+def _run_case(study: Study, case: Case, rd: Path, comm, say, progress: bool, retry_failed: bool) -> str:
+    """Run, resume or skip one case on ``comm``; its status afterwards."""
+    from eild_lmp.ae.analysis import analyze_after_run
+    from eild_lmp.run.runner import _collective, resume_run, run_scene
+
+    label = f"replicate {case.replicate} shape {case.shape}"
+    st = _collective(lambda: case_status(rd), comm)
+    if st == "completed":
+        say(f"{label}: completed earlier, skipped")
+    elif st == "failed" and not retry_failed:
+        say(f"{label}: failed earlier (see {rd}/summary.json); --retry-failed runs it again")
+        return "failed"
+    else:
+        try:
+            if st == "resumable":
+                say(f"{label}: resuming from its checkpoint")
+                resume_run(rd, progress=progress, checkpoint_every=study.config.study.checkpoint_every, comm=comm)
+            else:
+                if st == "incomplete":
+                    say(f"{label}: an earlier run stopped before its first checkpoint; starting it again")
+                say(f"{label}: running {case.scene.name}")
+                run_scene(case.scene, rd, force=st in ("incomplete", "failed"), progress=progress,
+                          checkpoint_every=study.config.study.checkpoint_every, comm=comm)
+        except RunFailedError as err:  # one failed case must not lose the others
+            say(f"{label}: run failed: {err}")
+            return "failed"
+        except EildError as err:
+            say(f"{label}: error: {err}")
+            return "failed"
+    if comm.Get_rank() == 0 and not (rd / "ae_summary.json").is_file():
+        try:
+            analyze_after_run(rd)
+        except EildError as err:  # the run is complete; its AE analysis can be redone
+            print(f"{label}: AE analysis failed: {err}", file=sys.stderr, flush=True)
+    if comm.Get_rank() == 0:
+        s = json.loads((rd / "summary.json").read_text())
+        v = s.get("validity") or {}
+        say(f"{label}: completed, peak {s.get('peak_load_N', float('nan')):.1f} N, "
+            + ("valid" if v.get("valid") else "INVALID: " + "; ".join(v.get("reasons", ["no validity"]))))
+    return "completed"
+
+
+__all__ = ["Study", "StudyConfig", "Case", "run_study", "case_status", "shape_label", "prepare_study_dir",
+           "assign_cases", "case_key"]

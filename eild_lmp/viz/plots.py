@@ -1,0 +1,78 @@
+"""Figures (matplotlib, no screen needed). Each function returns a Figure.
+
+The AE figures follow the paper: the magnitude distribution with its
+b-value (its figure 8) and AE locations on the beam face by load window
+(90-95 % triangles, 95-100 % circles; its figure 9).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import sys
+
+import matplotlib
+
+if "ipykernel" not in sys.modules:  # files only, no screen needed; notebooks keep their inline backend
+    matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+
+def save(fig, path: str | Path, dpi: int = 130) -> Path:
+    """Write a figure (atomically) and close it."""
+    from eild_lmp._io import atomic_write
+
+    path = Path(path)
+    atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=path.suffix.lstrip(".") or "png"))
+    plt.close(fig)
+    return path
+
+
+def magnitude_distribution(events: pd.DataFrame, summary: dict, ax=None):
+    """Histogram of magnitudes, cumulative counts and the Aki b-value line."""
+    fig = None
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6, 4))
+    m = events["magnitude"].to_numpy()
+    bins = np.arange(np.floor(m.min() * 2) / 2, m.max() + 0.5, 0.25)
+    ax.hist(m, bins=bins, color="0.75", edgecolor="0.4", label="events per bin")
+    ms = np.sort(m)
+    cum = len(ms) - np.arange(len(ms))
+    ax.step(ms, cum, where="post", color="k", label="N(>= M)")
+    bv = summary.get("b_value", {}).get("aki_utsu", {})
+    if bv and np.isfinite(bv.get("b", np.nan)):
+        mc, b, n = bv["mc"], bv["b"], bv["n"]
+        grid = np.linspace(mc, ms.max(), 50)
+        ax.plot(grid, n * 10 ** (-b * (grid - mc)), "r--", label=f"Aki b = {b:.3g} (Mc = {mc:.2f})")
+    ax.set_yscale("log")
+    ax.set_xlabel(f"magnitude ({summary.get('magnitude_log', 'ln')})")
+    ax.set_ylabel("number of events")
+    ax.legend(fontsize=8)
+    return fig or ax.figure
+
+
+def ae_map(events: pd.DataFrame, ax=None, title: str = ""):
+    """Event locations on the beam face (x along the beam, z up) by load window."""
+    fig = None
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+    lf, pre = events["load_fraction"].to_numpy(), events["pre_peak"].to_numpy(bool)
+    x, z = events["x_m"].to_numpy() * 1e3, events["z_m"].to_numpy() * 1e3
+    groups = [
+        (pre & (lf < 0.90), dict(marker=".", color="0.6", label="pre-peak < 90 %")),
+        (pre & (lf >= 0.90) & (lf < 0.95), dict(marker="^", color="tab:blue", label="90-95 % of peak")),
+        (pre & (lf >= 0.95), dict(marker="o", color="tab:red", label="95-100 % of peak")),
+        (~pre, dict(marker="x", color="0.3", label="post-peak")),
+    ]
+    for sel, style in groups:
+        if sel.any():
+            ax.scatter(x[sel], z[sel], s=18, linewidths=0.8, **style)
+    ax.set_xlabel("x along the beam [mm]")
+    ax.set_ylabel("z (height) [mm]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=7, loc="upper right")
+    if title:
+        ax.set_title(title)
+    return fig or ax.figure
