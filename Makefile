@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 BIN = $(VENV)/bin
 
-.PHONY: setup demo test test-all clean
+.PHONY: setup demo test test-unit test-all clean
 
 # the jcfpm plugin is compiled at install: reinstall when its sources change
 $(BIN)/.installed: pyproject.toml setup.py $(wildcard eild_lmp/lammps/plugin_src/*.cpp eild_lmp/lammps/plugin_src/*.h)
@@ -21,6 +21,10 @@ demo: setup
 # set up, then run the default test suite (well under 15 minutes on 2 cores)
 test: setup
 	$(BIN)/python -m pytest -q
+
+# the pure tests only: no LAMMPS run (about two minutes)
+test-unit: setup
+	$(BIN)/python -m pytest -q tests/unit
 
 # also the long runs behind the `slow` marker
 test-all: setup

@@ -18,26 +18,30 @@ def scene_variant(scene_file: Path, updates: dict, directory: Path, name: str) -
     """A copy of a scene with some keys replaced (paths made absolute)."""
     import tomllib
 
-    from eild_lmp.scene import load_scene
+    from eild_lmp.scene import load_scene, merge_updates
 
-    data = load_scene(scene_file).to_toml_dict()
-    for section, values in updates.items():
-        if isinstance(values, dict):
-            node = data.setdefault(section, {})
-            for k, v in values.items():
-                if isinstance(v, dict):
-                    node.setdefault(k, {}).update(v)
-                elif v is None:  # back to the default
-                    node.pop(k, None)
-                else:
-                    node[k] = v
-        else:
-            data[section] = values
-    data["name"] = name
+    data = merge_updates(load_scene(scene_file).to_toml_dict(), {**updates, "name": name})
     out = directory / f"{name}.toml"
     out.write_text(tomli_w.dumps(data))
     tomllib.loads(out.read_text())
     return out
+
+
+def parse_settings(items: list[str]) -> dict:
+    """``--set section.key=value`` options as scene updates (values read as TOML when they look like it)."""
+    import tomllib
+
+    updates: dict = {}
+    for text in items:
+        key, _, value = text.partition("=")
+        section, _, name = key.rpartition(".")
+        if not section or not name:
+            raise SystemExit(f"--set wants section.key=value, got {text!r}")
+        node = updates
+        for part in section.split("."):
+            node = node.setdefault(part, {})
+        node[name] = tomllib.loads(f"v = {value}")["v"] if value[:1] in '"[0123456789-tf' else value
+    return updates
 
 
 def run(scene: Path, ranks: int = 1, out: Path | None = None) -> dict:

@@ -21,8 +21,8 @@ import shutil
 from pathlib import Path
 
 import numpy as np
-from _common import ROOT, scene_variant, table
-from yade_side_by_side import MEDIUM, REF, SMALL, _setting, case_inputs, run_ours, run_yade
+from _common import ROOT, parse_settings, scene_variant, table
+from yade_side_by_side import MEDIUM, SMALL, case_inputs, run_ours
 
 V0 = 0.03
 
@@ -55,13 +55,7 @@ def main() -> None:
     MEDIUM["seed"] = args.medium_seed
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    updates: dict = {}
-    for s in args.set:
-        section, name, value = _setting(s)
-        node = updates
-        for part in section.split("."):
-            node = node.setdefault(part, {})
-        node[name] = value
+    updates = parse_settings(args.set)
     rows = []
     for name in args.cases.split(","):
         pack, alpha, (x, y, z) = case_inputs(name, out)

@@ -28,10 +28,9 @@ import shutil
 import subprocess
 import tempfile
 import time
-import tomllib
 from pathlib import Path
 
-from _common import BIN, ROOT, scene_variant, table
+from _common import BIN, ROOT, parse_settings, scene_variant, table
 
 REF = ROOT.parent / "shared" / "reference" / "yade"
 SMALL = "yade_small/yade_small_shape4.toml"
@@ -111,14 +110,6 @@ def run_ours(scene: Path, out: Path, ranks: int) -> dict:
             "defl": s["deflection_at_peak_mm"], "breaks": s["broken_total"], "events": ae.get("n_events")}
 
 
-def _setting(text: str) -> tuple[str, str, object]:
-    key, _, value = text.partition("=")
-    section, _, name = key.rpartition(".")
-    if not section or not name:
-        raise SystemExit(f"--set wants section.key=value, got {text!r}")
-    return section, name, tomllib.loads(f"v = {value}")["v"] if value[:1] in '"[0123456789-tf' else value
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", default="small4,medium2,medium4,mediuminf,paper")
@@ -138,13 +129,7 @@ def main() -> None:
     MEDIUM["seed"] = args.medium_seed
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="eild_yade_"))
     out.mkdir(parents=True, exist_ok=True)
-    updates: dict = {}
-    for s in args.set:
-        section, name, value = _setting(s)
-        node = updates
-        for part in section.split("."):
-            node = node.setdefault(part, {})
-        node[name] = value
+    updates = parse_settings(args.set)
     rows = []
     for name in args.cases.split(","):
         pack, alpha, (x, y, z) = case_inputs(name, out)

@@ -1,13 +1,17 @@
-"""Files written whole or not at all: a temporary name beside the target, renamed when complete.
+"""Outputs: files written whole or not at all, and output directories claimed before any work.
 
-Every output of eild-lmp goes through these, so that a killed process never
-leaves a truncated file that looks complete.
+Every output file of eild-lmp goes through :func:`atomic_write` (a temporary
+name beside the target, renamed when complete), so that a killed process never
+leaves a truncated file that looks complete; every output directory through
+:func:`claim_output_dir`, so that nothing already written is overwritten
+unless asked, and a directory eild-lmp did not write is never replaced.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Any
@@ -64,3 +68,49 @@ def write_text(path: Path, text: str) -> None:
     atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 
+
+
+def claim_output_dir(path: str | os.PathLike, force: bool, markers: tuple[str, ...], kind: str) -> Path:
+    """Check that an output directory may be written, before any expensive work.
+
+    Parameters
+    ----------
+    path
+        The directory.
+    force
+        Allow replacing an existing directory of this kind.
+    markers
+        Names whose presence marks a directory as one of this kind.
+    kind
+        What such a directory is, for the messages ("an eild-lmp run or deck directory").
+
+    Returns
+    -------
+    Path
+        The resolved path.
+
+    Raises
+    ------
+    OutputExistsError
+        ``path`` is a file; or a non-empty directory and ``force`` is not set; or a
+        non-empty directory that is not of this kind (never replaced, even with ``force``).
+    """
+    from eild_lmp.errors import OutputExistsError
+
+    path = Path(path).resolve()
+    if path.exists() and not path.is_dir():
+        raise OutputExistsError(f"output path exists and is not a directory: {path}")
+    if path.is_dir() and any(path.iterdir()):
+        if not force:
+            raise OutputExistsError(f"output directory exists and is not empty: {path} "
+                                    "(choose another output, or replace it with force=True / --force)")
+        if not any((path / m).exists() for m in markers):
+            raise OutputExistsError(f"refusing to replace {path}: it is not {kind}")
+    return path
+
+
+def clear_output_dir(path: Path, force: bool, markers: tuple[str, ...]) -> None:
+    """Create a claimed directory, first removing the old one of its kind when ``force`` allows it."""
+    if force and path.is_dir() and any((path / m).exists() for m in markers):
+        shutil.rmtree(path)
+    path.mkdir(parents=True, exist_ok=True)

@@ -111,7 +111,6 @@ def _cmd_ae(args) -> int:
 
 
 def _cmd_ae_replay(args) -> int:
-    import json
     from pathlib import Path
 
     from eild_lmp.ae.replay import match_events, read_yade_moments, replay

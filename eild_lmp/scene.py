@@ -250,7 +250,7 @@ class LoadingConfig(_Section):
         "'facets': one per triangular facet it overlaps, as Yade (two at an edge of the prism)",
     )
     wall_young_GPa: PositiveFloat = Field(80.0, description="loader Young's modulus [GPa]")
-    wall_poisson: Annotated[float, Field(gt=0, lt=0.5)] = Field(0.45, description="loader ks/kn")
+    wall_poisson: Annotated[float, Field(gt=0, lt=0.5)] = Field(0.45, description="loader ks/kn (Yade's FrictMat.poisson, which is ks/kn)")
     wall_friction_deg: Annotated[float, Field(ge=0, lt=90)] = Field(
         45.0, description="loader friction angle; the contact uses min(wall, material)"
     )
@@ -294,8 +294,8 @@ class SolverConfig(_Section):
     damping: Annotated[float, Field(ge=0, lt=1)] = Field(
         0.2, description="local non-viscous (Cundall) damping coefficient"
     )
-    bond_law: Literal["bpm_rotational", "jcfpm"] = Field(
-        "bpm_rotational",
+    bond_law: Literal["jcfpm", "bpm_rotational"] = Field(
+        "jcfpm",
         description="'jcfpm': Yade's JCFpm law (compiled plugin, exact); 'bpm_rotational': stock "
         "LAMMPS, combined break rule (docs/bond_laws.md)",
     )
@@ -383,18 +383,35 @@ class Scene(BaseModel):
             data["heterogeneity"]["weibull_shape"] = "inf"
         return data
 
-    def with_updates(self, updates: dict[str, dict[str, Any]]) -> "Scene":
-        """A copy with some section keys replaced, validated again."""
-        data = self.model_dump()
-        for section, values in updates.items():
-            if isinstance(data.get(section), dict):
-                data[section].update(values)
-            else:
-                data[section] = values
-        return _validate(data, "scene")
+    def with_updates(self, updates: dict[str, Any]) -> "Scene":
+        """A copy with some keys replaced (:func:`merge_updates`), validated again."""
+        return _validate(merge_updates(self.model_dump(), updates), "scene")
 
 
-def _format_errors(err: ValidationError) -> str:
+def merge_updates(data: dict[str, Any], updates: dict[str, Any]) -> dict[str, Any]:
+    """Scene data with some keys replaced: tables merged key by key, at any depth.
+
+    A value of None removes the key (back to its default); any other value
+    replaces it. ``data`` is not changed. The one way a scene is derived from
+    another: :meth:`Scene.with_updates`, a study's ``[overrides]``, the tests'
+    and the benchmarks' scene variants.
+    """
+    out = dict(data)
+    for key, value in updates.items():
+        if value is None:
+            out.pop(key, None)
+        elif isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge_updates(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+def format_validation_errors(err: ValidationError, what: str = "scene") -> str:
+    """A pydantic validation error as one line per bad key, ``[section] key: what is wrong (got ...)``.
+
+    Shared by the scene, study and claims files (``what`` names the file kind).
+    """
     lines = []
     for e in err.errors():
         loc = [str(p) for p in e["loc"]]
@@ -410,14 +427,14 @@ def _format_errors(err: ValidationError) -> str:
         inp = e.get("input")
         got = "" if e["type"] in ("missing",) or isinstance(inp, dict) else f" (got {inp!r})"
         lines.append(f"  {key}: {msg}{got}")
-    return "invalid scene:\n" + "\n".join(lines)
+    return f"invalid {what}:\n" + "\n".join(lines)
 
 
 def _validate(data: dict[str, Any], source: str) -> Scene:
     try:
         return Scene.model_validate(data)
     except ValidationError as err:
-        raise InputError(_format_errors(err), source) from None
+        raise InputError(format_validation_errors(err), source) from None
 
 
 def _resolve_paths(data: dict[str, Any], base: Path) -> None:

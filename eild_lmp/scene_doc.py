@@ -2,7 +2,7 @@
 
     python -m eild_lmp.scene_doc > docs/scene.md
 
-``tests/test_docs.py`` checks that docs/scene.md is up to date.
+``tests/unit/test_docs.py`` checks that docs/scene.md is up to date.
 """
 
 from __future__ import annotations

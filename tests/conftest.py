@@ -1,5 +1,9 @@
-"""Shared fixtures. Tests that need LAMMPS run it in-process (serial) or
-through `mpirun -np 2` from the same virtual environment."""
+"""Shared fixtures.
+
+``tests/unit``: pure functions and stand-in engines, no LAMMPS (seconds).
+``tests/integration``: runs LAMMPS in-process (serial) or through ``mpirun -np 2`` from the same
+virtual environment; marked ``integration`` here, long ones also ``slow``, MPI ones ``mpi``.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +18,12 @@ ROOT = Path(__file__).resolve().parents[1]
 INPUTS = ROOT / "inputs"
 SHARED = ROOT.parent / "shared" / "reference" / "yade"
 SMALL_SCENE = INPUTS / "three_point_bending_small.toml"
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if "integration" in Path(str(item.fspath)).parts:
+            item.add_marker(pytest.mark.integration)
 
 
 def bin_path(name: str) -> str:
@@ -59,10 +69,9 @@ def scene_variant(tmp_dir, updates: dict, name: str):
 
     import tomli_w
 
-    data = tomllib.loads(SMALL_SCENE.read_text())
-    for section, values in updates.items():
-        data.setdefault(section, {}).update(values)
-    data["name"] = name
+    from eild_lmp.scene import merge_updates
+
+    data = merge_updates(tomllib.loads(SMALL_SCENE.read_text()), {**updates, "name": name})
     path = tmp_dir / f"{name}.toml"
     path.write_text(tomli_w.dumps(data))
     return path

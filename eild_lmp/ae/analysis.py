@@ -59,9 +59,9 @@ class AEAnalysis:
                  rupture_breaks: int = 10):
         self.rd = RunDirectory(run_dir)
         if log_base not in ("ln", "log10"):
-            raise InputError(f"--log must be 'ln' or 'log10', got {log_base!r}")
+            raise InputError(f"log_base (--log) must be 'ln' or 'log10', got {log_base!r}")
         if not lam > 0:
-            raise InputError(f"--lambda must be > 0, got {lam}")
+            raise InputError(f"lam (--lambda) must be > 0, got {lam}")
         self.lam, self.cluster, self.log_base, self.rupture_breaks = float(lam), bool(cluster), log_base, int(rupture_breaks)
         self.results = Results()
 
@@ -88,7 +88,7 @@ class AEAnalysis:
             return
         if self.lam > self.recording["lambda_max"] + 1e-12:
             raise InputError(
-                f"--lambda {self.lam} exceeds the lambda_max = {self.recording['lambda_max']} this run recorded; "
+                f"lambda {self.lam} exceeds the lambda_max = {self.recording['lambda_max']} this run recorded; "
                 "rerun the simulation with a larger [ae] lambda_max"
             )
         bonds = pd.read_csv(rd.bonds)
@@ -183,8 +183,8 @@ class AEAnalysis:
             prev_opts["rupture_min_breaks"] = prev.get("rupture", {}).get("rupture_min_breaks")
             if prev_opts != self.options():
                 raise OutputExistsError(
-                    f"{old} holds an analysis with other options {prev_opts}; pass --suffix NAME to keep "
-                    "both, or --force to replace it"
+                    f"{old} holds an analysis with other options {prev_opts}; give a suffix (--suffix NAME) to keep "
+                    "both, or force=True (--force) to replace it"
                 )
         write_csv(paths["events"], self.results.events)
         write_json(paths["summary"], self.results.summary)

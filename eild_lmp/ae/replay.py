@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from eild_lmp._arrays import PairIndex
 from eild_lmp.errors import InputError
 from eild_lmp.ae.events import Event, EventCatalogue, View, detect_events
 
@@ -74,14 +75,10 @@ def load_replay(folder: str | Path) -> ReplayData:
     z = np.load(npz)
     bid1, bid2 = z["bond_id1"].astype(np.int64), z["bond_id2"].astype(np.int64)
     nb = len(bid1)
-    key_base = int(max(bid1.max(), bid2.max())) + 1
-    bkey = bid1 * key_base + bid2
-    order = np.argsort(bkey)
-    rkey = z["rec_id1"].astype(np.int64) * key_base + z["rec_id2"].astype(np.int64)
-    pos = np.searchsorted(bkey[order], rkey)
-    if np.any(bkey[order][np.clip(pos, 0, nb - 1)] != rkey):
+    r1, r2 = z["rec_id1"].astype(np.int64), z["rec_id2"].astype(np.int64)
+    col = PairIndex(bid1, bid2, int(max(bid1.max(), bid2.max(), r1.max(), r2.max())) + 1).find(r1, r2)
+    if np.any(col < 0):
         raise InputError("records name interactions that are not in the bond table", str(npz))
-    col = order[pos]
     it = z["rec_iter"].astype(np.int64)
     iters = np.arange(it.min(), it.max() + 1)
     row = it - iters[0]
@@ -267,7 +264,7 @@ def replay(folder, order: str = "yade", lam: float | None = None, cluster: bool 
     elif order == "natural":
         view = NaturalView(data)
     else:
-        raise InputError(f"--order must be 'yade' or 'natural', got {order!r}")
+        raise InputError(f"order (--order) must be 'yade' or 'natural', got {order!r}")
     cat = detect_events(view, data.lam if lam is None else lam, data.vp, data.dt, cluster, log_base, data.fudge)
     return data, cat, events_frame(cat, data.dt)
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from eild_lmp._arrays import sorted_lookup
 from eild_lmp.errors import InputError
 from eild_lmp.ae.events import View
 
@@ -95,10 +96,7 @@ class EnergyTable:
         if k >= len(self.steps) or self.steps[k] != step:
             return out
         b, e = self._block(int(k))
-        if not len(b):
-            return out
-        p = np.clip(np.searchsorted(b, bonds), 0, len(b) - 1)
-        ok = b[p] == bonds
+        p, ok = sorted_lookup(b, bonds)
         out[ok] = e[p[ok]]
         return out
 

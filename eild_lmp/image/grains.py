@@ -109,12 +109,12 @@ def segment_grains(
     else:
         t = float(threshold)
         if not 0.0 <= t <= 1.0:
-            raise InputError(f"--threshold must be 'otsu' or a value in [0, 1], got {threshold}")
+            raise InputError(f"threshold (--threshold) must be 'otsu' or a value in [0, 1], got {threshold}")
     mask = img > t if bright_grains else img < t
     mask = remove_small_holes(mask, max_size=max(min_area_px - 1, 0))
     mask = remove_small_objects(mask, max_size=max(min_area_px - 1, 0))
     if not mask.any():
-        raise InputError("no grains left after thresholding (check --threshold / --min-area-px)")
+        raise InputError("no grains left after thresholding (check threshold / min_area_px, --threshold / --min-area-px)")
     if watershed:
         dist = ndi.distance_transform_edt(mask)
         peaks = peak_local_max(dist, min_distance=min_distance_px, labels=label(mask), exclude_border=False)
@@ -128,7 +128,7 @@ def segment_grains(
     lab[np.isin(lab, small[small > 0])] = 0
     lab, _, _ = relabel_sequential(lab)
     if lab.max() == 0:
-        raise InputError("no grains left after removing the small ones (check --min-area-px)")
+        raise InputError("no grains left after removing the small ones (check min_area_px, --min-area-px)")
     return lab
 
 
@@ -154,7 +154,7 @@ def grain_geometry(labels: np.ndarray, pixel_size_um: float) -> list[Grain]:
     from skimage.measure import find_contours, regionprops
 
     if not pixel_size_um > 0:
-        raise InputError(f"--pixel-size-um must be > 0, got {pixel_size_um}")
+        raise InputError(f"pixel_size_um (--pixel-size-um) must be > 0, got {pixel_size_um}")
     grains = []
     h, w = labels.shape
     for rp in regionprops(labels):

@@ -19,8 +19,8 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from eild_lmp.errors import InputError
-from eild_lmp.run.rundir import prepare_output
-from eild_lmp._io import write_csv, write_json
+from eild_lmp._io import claim_output_dir, write_csv, write_json
+from eild_lmp.run.rundir import RunDirectory
 from eild_lmp.image.edges import edge_lengths
 from eild_lmp.image.grains import grain_geometry, grains_frame, read_image, read_labels, segment_grains
 from eild_lmp.image.weibull import fit_weibull
@@ -44,15 +44,15 @@ class EildParameters:
     def __post_init__(self):
         # checked before the image is read: a bad option must not cost a segmentation
         if not self.pixel_size_um > 0:
-            raise InputError(f"--pixel-size-um must be > 0, got {self.pixel_size_um}")
+            raise InputError(f"pixel_size_um (--pixel-size-um) must be > 0, got {self.pixel_size_um}")
         if not 0 < self.s <= 1:
-            raise InputError(f"--s (interaction factor of eq. 10) must be in (0, 1], got {self.s}")
+            raise InputError(f"s (--s, the interaction factor of eq. 10) must be in (0, 1], got {self.s}")
         if self.threshold != "otsu" and not (isinstance(self.threshold, float) and 0 <= self.threshold <= 1):
-            raise InputError(f"--threshold must be 'otsu' or a gray value in [0, 1], got {self.threshold!r}")
+            raise InputError(f"threshold (--threshold) must be 'otsu' or a gray value in [0, 1], got {self.threshold!r}")
         if self.min_area_px < 1 or self.min_distance_px < 1:
-            raise InputError("--min-area-px and --min-distance-px must be >= 1")
+            raise InputError("min_area_px and min_distance_px (--min-area-px, --min-distance-px) must be >= 1")
         if self.bootstrap < 0:
-            raise InputError(f"--bootstrap must be >= 0, got {self.bootstrap}")
+            raise InputError(f"bootstrap (--bootstrap) must be >= 0, got {self.bootstrap}")
 
 
 def analyse(image_or_labels: np.ndarray, params: EildParameters):
@@ -78,9 +78,7 @@ def analyse(image_or_labels: np.ndarray, params: EildParameters):
 
 def run_eild(path: str | Path, out: str | Path, params: EildParameters, force: bool = False) -> dict:
     """Run the pipeline on an image file and write the outputs (see the module docstring)."""
-    rd = prepare_output(out, force)  # before any work
-    if rd.exists() and force and not (rd / "eild.json").is_file():
-        raise InputError(f"refusing to replace {rd.path}: it is not an EILD output directory")
+    rd = RunDirectory(claim_output_dir(out, force, ("eild.json",), "an EILD output directory"))  # before any work
     data = read_labels(path) if params.labels_input else read_image(path)
     labels, grains, edges, fit = analyse(data, params)
     rd.path.mkdir(parents=True, exist_ok=True)
@@ -126,10 +124,10 @@ def interacting_points(grains, s: float) -> list[np.ndarray]:
 
 def overlay_figure(image: np.ndarray, grains, s: float, pixel_size_um: float):
     """Grains outlined (white), interacting perimeter points (orange), centroids (cyan)."""
-    from eild_lmp.viz.plots import plt
+    from eild_lmp.viz.plots import subplots
 
     h, w = image.shape
-    fig, ax = plt.subplots(figsize=(8, 8 * h / max(w, 1)))
+    fig, ax = subplots(figsize=(8, 8 * h / max(w, 1)))
     ax.imshow(image, cmap="gray", interpolation="nearest")
     for g, m in zip(grains, interacting_points(grains, s)):
         p = g.perimeter / pixel_size_um
@@ -144,9 +142,9 @@ def overlay_figure(image: np.ndarray, grains, s: float, pixel_size_um: float):
 
 def histogram_figure(lengths: np.ndarray, fit):
     """Edge-length histogram (density) with the fitted Weibull density."""
-    from eild_lmp.viz.plots import plt
+    from eild_lmp.viz.plots import subplots
 
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     ax.hist(lengths, bins="auto", density=True, color="0.75", edgecolor="0.4", label=f"{len(lengths)} edges")
     x = np.linspace(0, lengths.max() * 1.05, 300)[1:]
     ax.plot(x, fit.pdf(x), "r-", label=f"Weibull shape {fit.shape:.3g}, scale {fit.scale:.3g} um")

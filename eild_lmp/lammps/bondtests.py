@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from eild_lmp.lammps import runtime as rt
-from eild_lmp.lammps.deck import bond_coeff_table, bond_style_command
+from eild_lmp.laws import bond_law as law_named
 
 
 @dataclass(frozen=True)
@@ -94,7 +94,9 @@ def pair_break(
     d0 = radius1 + radius2 + gap
     box = 4 * d0
     n_comp = int(math.ceil(compression / (speed * dt))) if motion == "compression_shear" else 0
-    header, rows, fmt = bond_coeff_table(bond_law, [kn], [ks], [fn_max], [fs_max], tan_phi)
+    law = law_named(bond_law)
+    header, rows, fmt = law.coefficient_table(np.array([kn]), np.array([ks]), np.array([fn_max]),
+                                              np.array([fs_max]), tan_phi)
     with tempfile.TemporaryDirectory(prefix="eild_pair_") as tmp:
         data = Path(tmp) / "pair.data"
         data.write_text(
@@ -132,20 +134,19 @@ def pair_break(
                 vz = f"{v!r}*(step>={tc})"
                 dx = f"-{v!r}*dt*(step*(step<{tc})+{tc}*(step>={tc}))"
                 dz = f"{v!r}*dt*(step-{tc})*(step>={tc})"
-            jcfpm = bond_law == "jcfpm"
-            if jcfpm:
+            if law.needs_plugin:
                 from eild_lmp.lammps.plugin import load_command
 
                 lmp.command(load_command())
-            for cmd in (
+            lmp.commands_string("\n".join((
                 "units si",
                 "atom_style bpm/sphere",
                 "atom_modify map array",
-                "newton on" if jcfpm else "newton on off",
+                law.newton(),
                 f"comm_modify vel yes cutoff {2 * d0!r}",
-                "special_bonds lj 0 1 1 coul 1 1 1",
+                law.special_bonds(),
                 f"read_data {data}",
-                bond_style_command(bond_law, "1"),
+                law.bond_style("1"),
                 f"include {coeffs}",
                 "pair_style zero 0.01 nocoeff",
                 "pair_coeff * *",
@@ -156,10 +157,9 @@ def pair_break(
                 f"variable vx equal {vx}",
                 f"variable vz equal {vz}",
                 "fix mv mover move variable v_dx NULL v_dz v_vx NULL v_vz",
-                "compute bl all bond/local b1 b2 b3" if jcfpm else "compute bl all bond/local dx dy dz b5 b6 b7",
+                f"compute bl all bond/local {law.probe_values}",
                 "fix hook all external pf/callback 1 1",
-            ):
-                lmp.command(cmd)
+            )))
             lm = rt.lammps_module()
             hist: list[tuple[int, float, float]] = []
             state = {"broke": -1}
@@ -175,16 +175,8 @@ def pair_break(
                 if not n:
                     return
                 a = np.array(lmp.numpy.extract_compute("bl", lm.LMP_STYLE_LOCAL, lm.LMP_TYPE_ARRAY))
-                if jcfpm:  # the bond reports Fn (tension +) and |Fs| itself
-                    fn_, fs_ = a.reshape(-1, 3)[0, :2]
-                    hist.append((int(step), float(fn_), float(fs_)))
-                    return
-                a = a.reshape(-1, 6)[0]
-                d, force = a[:3], a[3:]
-                nrm = d / np.linalg.norm(d)
-                fdot = float(force @ nrm)
-                fs = float(np.linalg.norm(force - fdot * nrm))
-                hist.append((int(step), -fdot, fs))
+                st = law.decode_states(a.reshape(1, -1), np.ones(1), np.array([kn]), np.array([ks]))
+                hist.append((int(step), float(st.fn[0]), float(st.fs[0])))
 
             lmp.set_fix_external_callback("hook", cb, None)
             chunk = 2000

@@ -27,21 +27,19 @@ Index variables at the top of ``setup.lmp`` can be overridden with
 from __future__ import annotations
 
 import datetime as _dt
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from eild_lmp import __version__
+from eild_lmp.laws import HUGE
 from eild_lmp.model.plan import RunPlan, elastic_zone_bonds
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen
 
 #: LAMMPS atom type of the specimen's spheres
 SPHERE_TYPE = 1
-#: a strength no bond reaches (bpm/rotational needs finite torque limits)
-HUGE = 1e30
 #: checkpoints fall on multiples of this many steps, where the neighbour lists are built anyway
 CHECKPOINT_GRAIN = 1000
 #: where setup.lmp's system part ends and its run part (loaders, integration, outputs) begins
@@ -95,31 +93,6 @@ def write_data_file(path: Path, specimen: Specimen, plan: RunPlan, title: str) -
         )
 
 
-def bond_coeff_table(bond_law: str, kn, ks, fn_max, fs_max, tan_phi=None) -> tuple[str, np.ndarray, list[str]]:
-    """Header comment, rows and formats of the ``bond_coeff`` lines of a bond law."""
-    m = len(kn)
-    t = np.arange(1, m + 1)
-    if bond_law == "jcfpm":
-        header = (
-            "# bond_coeff type kn ks Fn_max Fs_max tan_phi   (eild-lmp's bond_style jcfpm)\n"
-            "# kn, ks [N/m]; Fn_max = t A, Fs_max = c A [N]; tan_phi of the friction angle\n"
-        )
-        tp = np.full(m, float(tan_phi)) if np.ndim(tan_phi) == 0 else np.asarray(tan_phi, float)
-        rows = np.column_stack([t, kn, ks, fn_max, fs_max, tp])
-        return header, rows, ["bond_coeff %d"] + ["%.17g"] * 5
-    if bond_law == "bpm_rotational":
-        header = (
-            "# bond_coeff type Kr Ks Kt Kb Fcr Fcs Tct Tcb gnorm gslide groll gtwist\n"
-            "# Kr = kn, Ks = ks [N/m]; Fcr = Fn_max = t A, Fcs = Fs_max = c A [N];\n"
-            "# no bending/twisting stiffness, no viscous bond damping (JCFpm has none)\n"
-        )
-        z = np.zeros(m)
-        big = np.full(m, HUGE)
-        rows = np.column_stack([t, kn, ks, z, z, fn_max, fs_max, big, big, z, z, z, z])
-        return header, rows, ["bond_coeff %d"] + ["%.17g"] * 12
-    raise NotImplementedError(f"bond law {bond_law!r}")
-
-
 def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
     """Write one ``bond_coeff`` per bond for the chosen bond law.
 
@@ -132,7 +105,7 @@ def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
     if len(zone):
         fn_max, fs_max = fn_max.copy(), fs_max.copy()
         fn_max[zone] = fs_max[zone] = HUGE
-    header, rows, fmt = bond_coeff_table(plan.bond_law, b.kn, b.ks, fn_max, fs_max, plan.tan_phi)
+    header, rows, fmt = plan.law.coefficient_table(b.kn, b.ks, fn_max, fs_max, plan.tan_phi)
     with open(path, "w", encoding="ascii") as f:
         f.write(header)
         if len(zone):
@@ -141,43 +114,12 @@ def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
         np.savetxt(f, rows, fmt=fmt)
 
 
-def bond_style_command(bond_law: str, brk_every: str = "${brk_every}") -> str:
-    """The ``bond_style`` line of a bond law, with the breakage log ``brk``."""
-    if bond_law == "jcfpm":
-        return f"bond_style      jcfpm store/local brk {brk_every}"
-    if bond_law == "bpm_rotational":
-        return f"bond_style      bpm/rotational smooth no store/local brk {brk_every} time id1 id2 x y z"
-    raise NotImplementedError(f"bond law {bond_law!r}")
-
-
-def _bond_section(plan: RunPlan) -> str:
-    if plan.bond_law == "jcfpm":
-        return f"""\
-# ---- bond law: eild-lmp's bond_style jcfpm (Yade's JCFpm: Fn = kn (d0 - d), incremental
-# shear rotated with the contact, tensile break at Fn_max, Mohr-Coulomb shear break
-# |Fs| > Fs_max + Fn tan(phi)); a broken bond stays as a frictional contact in
-# compression, measured from d0. One bond type per bond. See docs/bond_laws.md.
-{bond_style_command(plan.bond_law)}
-include         ${{deckdir}}/bond_coeffs.lmp
-"""
-    if plan.bond_law == "bpm_rotational":
-        return f"""\
-# ---- bond law: stock bpm/rotational, brittle (smooth no), one bond type per bond.
-# Break rule (LAMMPS): Fr/Fcr + |Fs|/Fcs >= 1 with Fr > 0 in tension. It equals
-# JCFpm's Mohr-Coulomb only when tan(phi) = Fcs/Fcr; see docs/bond_laws.md.
-# A broken bond is removed; the pair then interacts by the contact law below.
-{bond_style_command(plan.bond_law)}
-include         ${{deckdir}}/bond_coeffs.lmp
-"""
-    raise NotImplementedError(plan.bond_law)
-
-
 def _loader_section(plan: RunPlan) -> str:
     g = plan.geometry
     head = (f"# ---- loaders along y, radius {g.loader_radius * 1e3:.6g} mm, just touching the beam; span "
             f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s from step 0.\n")
     common = (f"{_g(g.loader_radius)} {g.segments or 4} 0.0 {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
-              f"{_g(plan.wall_poisson)} {_g(plan.young)} {_g(plan.poisson)} {_g(plan.wall_mu)}")
+              f"{_g(plan.wall_ks_over_kn)} {_g(plan.young)} {_g(plan.sphere_ks_over_kn)} {_g(plan.wall_mu)}")
     if g.shape == "polygon":
         # one contact per triangular facet (Yade) or one per prism
         shape = " facets" if plan.loader_facets else ""
@@ -207,10 +149,9 @@ variable        supdz equal 0.5*(f_w_sup1[4]+f_w_sup2[4])
 
 def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
     """The text of ``setup.lmp``."""
-    g = plan.geometry
     re = plan.record_every
     n_bonds = specimen.n_bonds
-    jcfpm = plan.bond_law == "jcfpm"
+    law = plan.law
     # the loaders are the plugin's (fix eild/wall/polygon), whatever the bond law
     from eild_lmp.lammps.plugin import plugin_path
 
@@ -218,22 +159,8 @@ def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
         f"variable        plugin index {plugin_path()}\n"
         "plugin          load ${plugin}\n"
     )
-    if jcfpm:
-        newton = "# bonds and pairs newton on: each bond is computed once, by the rank owning its first atom\nnewton          on"
-        special = ("# bonded pairs never meet through the pair style: a broken jcfpm bond is itself the contact\n"
-                   "special_bonds   lj/coul 0 1 1")
-        integrate = "fix             nve all nve/sphere"
-        counts = ("variable        ntens equal f_brk[1]\nvariable        nshear equal f_brk[2]\n"
-                  "variable        broken equal f_brk[1]+f_brk[2]")
-        rec_extra, rec_title = " v_ntens v_nshear", " tensile shear"
-    else:
-        newton = "# bonds stored on both atoms so every rank sees a break; pair contacts newton on\nnewton          on off"
-        special = ("# bonded pairs exchange no pair force; coul 1 keeps them in the neighbour list\n"
-                   "special_bonds   lj 0 1 1 coul 1 1 1")
-        integrate = "fix             nve all nve/bpm/sphere"
-        counts = (f"compute         nbond all nbond/atom\ncompute         nbsum all reduce sum c_nbond\n"
-                  f"variable        broken equal {n_bonds}-c_nbsum/2")
-        rec_extra, rec_title = "", ""
+    newton, special, integrate = law.newton(), law.special_bonds(), law.integrator()
+    counts, rec_extra, rec_title = law.break_counters(n_bonds)
     carry = ("# ---- the forces of the last step carried over a new run command (a checkpoint, the post-peak\n"
              "# steps, a resume), and neighbour lists built at every checkpoint step, so that splitting the run\n"
              "# there changes nothing; it must be the last fix defined\n"
@@ -264,7 +191,7 @@ neighbor        {_g(plan.skin)} bin
 neigh_modify    every 1 delay 0 check yes
 timestep        {_g(plan.dt)}
 
-{_bond_section(plan)}
+{law.bond_section()}
 # ---- sphere-sphere contacts: linear spring kn = E r_mean, Coulomb friction tan(phi)
 pair_style      granular
 pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_g(plan.contact_kt)} 0.0 {_g(plan.contact_mu)} damping mass_velocity
@@ -325,9 +252,7 @@ def resume_script(setup_text: str, plan: RunPlan) -> str:
             # the pair style is defined again: read back from a restart, pair granular's
             # cutoff came out wrong (834 m) in LAMMPS 22 Jul 2025
             after.append(line)
-        elif plan.bond_law == "bpm_rotational" and (word == "bond_style" or "bond_coeffs.lmp" in line):
-            # bpm/rotational creates its store/local log only in the bond_style command; the
-            # reference states come back from the restart with its history fix
+        elif plan.law.resume_keeps(word, line):
             after.append(line)
     return "\n".join(
         ["# eild-lmp: continue a checkpointed run (`eild-lmp resume RUN_DIR` does this)", *first,
@@ -352,12 +277,7 @@ def final_frame_command(path: str) -> str:
 
 def main_script(scene: Scene, plan: RunPlan) -> str:
     """The text of ``in.eild``."""
-    if plan.bond_law == "jcfpm":
-        brk_cols = " ".join(f"f_brk[{k}]" for k in range(1, 10))
-        brk_note = "step id1 id2 x y z (contact point) mode (1 tensile, 2 shear) fn fs"
-    else:
-        brk_cols = " ".join(f"f_brk[{k}]" for k in range(1, 7))
-        brk_note = "step id1 id2 x y z (x y z = centre of mass of the pair)"
+    brk_cols, brk_note = plan.law.dump_break_columns()
     dump = ""
     if scene.output.dump_every:
         dump = (
@@ -376,8 +296,8 @@ def main_script(scene: Scene, plan: RunPlan) -> str:
     return f"""\
 # eild-lmp {__version__}: run the three-point bending test of scene '{scene.name}'.
 # From the run directory:  lmp -in deck/in.eild
-# (or lmp -var deckdir PATH -var outdir PATH -in PATH/in.eild; with bond_style jcfpm
-#  add -var plugin PATH/_jcfpm*.so if the plugin moved)
+# (or lmp -var deckdir PATH -var outdir PATH -in PATH/in.eild; add -var plugin
+#  PATH/_jcfpm*.so if eild-lmp's plugin moved)
 variable        deckdir index deck
 include         ${{deckdir}}/setup.lmp
 

@@ -1,9 +1,8 @@
-"""Reporters: small objects that say what they need from the engine and when.
+"""The run's reporters: break log, break states, stop rule, stability guard, progress, elastic zone.
 
-Each reporter has an ``every`` (steps between calls) and any of the hooks
-``start``, ``on_breaks``, ``watch``, ``on_states``, ``on_step``, ``finish``
-(see :mod:`eild_lmp.lammps.engine`). Reporters own their results; the runner reads
-them after the run.
+Each is a :class:`~eild_lmp.lammps.reporter.Reporter` (see there for the hooks);
+the AE reporters live in :mod:`eild_lmp.ae.live`. Reporters own their results;
+the runner reads them after the run.
 """
 
 from __future__ import annotations
@@ -14,14 +13,14 @@ import time
 
 import numpy as np
 
+from eild_lmp._arrays import sorted_lookup
+from eild_lmp.lammps.engine import Engine
+from eild_lmp.lammps.reporter import Breaks, BreakState, Reporter
 from eild_lmp.model.bpm_force import elastic_state
-from eild_lmp.lammps.engine import Breaks, Engine
 
 
-class BreakLog:
+class BreakLog(Reporter):
     """Collects every break: step, bond and contact point (identical on all ranks)."""
-
-    every = None  # breaks arrive whenever the engine reads them; no interval of its own
 
     def __init__(self):
         self.steps: list[np.ndarray] = []
@@ -46,14 +45,13 @@ class BreakLog:
         self.steps, self.bonds, self.points = state["steps"], state["bonds"], state["points"]
         self.states, self.count = state["states"], state["count"]
 
-    def law_states(self):
-        """{bond: (bond, step, fn, fs, step, mode)} from the bond law's own reports, or None."""
+    def law_states(self) -> dict[int, BreakState] | None:
+        """The force state and mode of each break as the bond law reported them, or None."""
         if not self.states:
             return None
         steps, bonds, _ = self.arrays()
         st = np.vstack(self.states)
-        return {int(b): (int(b), int(s), float(r[1]), float(r[2]), int(s), int(r[0]))
-                for b, s, r in zip(bonds, steps, st)}
+        return {int(b): BreakState(float(r[1]), float(r[2]), int(s), int(r[0])) for b, s, r in zip(bonds, steps, st)}
 
     def arrays(self):
         if not self.bonds:
@@ -61,7 +59,7 @@ class BreakLog:
         return np.concatenate(self.steps), np.concatenate(self.bonds), np.vstack(self.points)
 
 
-class BpmBreakState:
+class BpmBreakState(Reporter):
     """The force state that broke each bpm/rotational bond, and its mode.
 
     bpm/rotational breaks a bond when ``Fr/Fcr + |Fs|/Fcs >= 1`` and does not
@@ -86,29 +84,28 @@ class BpmBreakState:
         self.id1, self.id2, self.kn, self.ks = b.id1, b.id2, b.kn, b.ks
         # LAMMPS stores the reference vector x_low_tag - x_high_tag; id1 < id2
         self.r0 = x0[b.id1] - x0[b.id2]
-        self.records: list[tuple[int, int, float, float, int]] = []  # bond, step, fn, fs, state step
+        self.records: list[tuple[int, float, float, int]] = []  # bond, fn, fs, state step
 
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
-        tag, x = eng.tags_and_positions()
-        q = eng.lmp.numpy.extract_atom("quat", nelem=len(tag), dim=4)
-        order = np.argsort(tag, kind="stable")
-        st = tag[order]
+        atoms = eng.atom_lookup()
+        q = eng.orientations()
         b = breaks.bond_id
-        p1 = np.clip(np.searchsorted(st, self.id1[b] + 1), 0, len(st) - 1)
-        p2 = np.clip(np.searchsorted(st, self.id2[b] + 1), 0, len(st) - 1)
-        here = (st[p1] == self.id1[b] + 1) & (st[p2] == self.id2[b] + 1)
+        i1, ok1 = atoms.where(self.id1[b] + 1)
+        i2, ok2 = atoms.where(self.id2[b] + 1)
+        here = ok1 & ok2
         if not np.any(here):
             return
-        b, i1, i2 = b[here], order[p1[here]], order[p2[here]]
+        b, i1, i2 = b[here], i1[here], i2[here]
+        x = atoms.x
         fr, fs = elastic_state(x[i1], x[i2], q[i1], q[i2], self.r0[b], self.kn[b], self.ks[b])
-        self.records += [(int(k), step, float(a), float(c), step) for k, a, c in zip(b, fr, fs)]
+        self.records += [(int(k), float(a), float(c), step) for k, a, c in zip(b, fr, fs)]
 
-    def gathered(self, eng: Engine):
-        """All ranks' records on rank 0 (None elsewhere), one per broken bond."""
+    def gathered(self, eng: Engine) -> dict[int, BreakState] | None:
+        """All ranks' states on rank 0 (None elsewhere), one per broken bond."""
         parts = eng.comm.gather(self.records, root=0)
         if eng.rank != 0:
             return None
-        return {rec[0]: rec for p in parts for rec in p}
+        return {rec[0]: BreakState(rec[1], rec[2], rec[3]) for p in parts for rec in p}
 
     def checkpoint(self, eng: Engine):
         parts = eng.comm.gather(self.records, root=0)
@@ -118,7 +115,7 @@ class BpmBreakState:
         self.records = list(state) if eng.rank == 0 else []
 
 
-class Progress:
+class Progress(Reporter):
     """A tqdm bar on rank 0: steps, deflection, load, broken bonds, ETA."""
 
     def __init__(self, every: int, total: int, enabled: bool = True, min_interval: float = 0.5):
@@ -169,7 +166,7 @@ class Progress:
             self._bar.close()
 
 
-class StopRule:
+class StopRule(Reporter):
     """The deck's stop rule, evaluated here so that its state survives a checkpoint.
 
     It is setup.lmp's rule step for step (``fix ave/time ... ave window``
@@ -226,7 +223,7 @@ class StopRule:
             setattr(self, k, v)
 
 
-class StabilityGuard:
+class StabilityGuard(Reporter):
     """Stops a run that goes unstable: non-finite positions or runaway speeds.
 
     Parameters
@@ -274,16 +271,12 @@ class StabilityGuard:
         return None
 
     def on_step(self, eng: Engine, step: int) -> None:
-        nlocal, _ = eng.nall()
-        v = eng.lmp.numpy.extract_atom("v", nelem=nlocal, dim=3)
-        x = eng.lmp.numpy.extract_atom("x", nelem=nlocal, dim=3)
+        _, x = eng.tags_and_positions(ghosts=False)
+        v = eng.velocities()
         finite = bool(np.all(np.isfinite(x)) and np.all(np.isfinite(v)))
-        vmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if nlocal and finite else 0.0
-        if eng.size > 1:
-            from eild_lmp.lammps.runtime import mpi
-
-            finite = eng.comm.allreduce(finite, op=mpi().LAND)
-            vmax = eng.comm.allreduce(vmax, op=mpi().MAX)
+        vmax = float(np.sqrt(np.max(np.einsum("ij,ij->i", v, v)))) if len(v) and finite else 0.0
+        finite = eng.reduce_all(finite)
+        vmax = eng.reduce_max(vmax)
         burst = self._burst(eng, step)
         if not finite:
             self.failure = "non-finite positions or velocities"
@@ -292,14 +285,11 @@ class StabilityGuard:
         elif burst:
             self.failure = burst
         if self.failure:
-            self.failure = (
-                f"unstable at step {step}: {self.failure}; dt = {self.dt:.4g} s, critical step "
-                f"{self.dt_critical:.4g} s (dt/dt_crit = {self.dt / self.dt_critical:.3g})"
-            )
+            self.failure = f"unstable at step {step}: {self.failure}; {eng.plan.time_step_note()}"
             eng.request_abort(self.failure)
 
 
-class ElasticZoneMonitor:
+class ElasticZoneMonitor(Reporter):
     """Would-be breaks of the bonds kept elastic near the loaders (``loader_contact = "elastic_zone"``).
 
     Those bonds carry strengths no force reaches in the deck; this reporter
@@ -332,9 +322,7 @@ class ElasticZoneMonitor:
         return self.bond_ids[self._open] if self._open.any() else self.bond_ids[:0]
 
     def on_states(self, eng: Engine, step: int, states) -> None:
-        pos = np.searchsorted(self.bond_ids, states.bond_id)
-        pos = np.clip(pos, 0, max(len(self.bond_ids) - 1, 0))
-        mine = (self.bond_ids[pos] == states.bond_id) if len(self.bond_ids) else np.zeros(len(states), bool)
+        pos, mine = sorted_lookup(self.bond_ids, states.bond_id)
         if not mine.any():
             return
         b, fn, fs, pos = states.bond_id[mine], states.fn[mine], states.fs[mine], pos[mine]

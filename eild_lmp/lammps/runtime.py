@@ -95,3 +95,28 @@ def lammps_version() -> str:
         return str(lmp.version())
     finally:
         lmp.close()
+
+
+def collective(fn, comm):
+    """Run ``fn`` on rank 0 and broadcast its result; raise its error on every rank.
+
+    An eild-lmp error is raised as it is on every rank; any other exception is
+    raised on rank 0 and, as an :class:`EildError` naming it, on the others, so
+    that no rank is left waiting for a broadcast that never comes.
+    """
+    result, err, foreign = None, None, None
+    if comm.Get_rank() == 0:
+        try:
+            result = fn()
+        except EildError as e:
+            err = e
+        except BaseException as e:  # noqa: BLE001 - re-raised below, after the other ranks know
+            foreign = e
+    err, failed = comm.bcast((err, None if foreign is None else f"{type(foreign).__name__}: {foreign}"), root=0)
+    if foreign is not None:
+        raise foreign
+    if failed is not None:
+        raise EildError(f"rank 0 failed: {failed}")
+    if err is not None:
+        raise err
+    return comm.bcast(result, root=0)

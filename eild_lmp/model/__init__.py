@@ -1,1 +1,22 @@
-"""(curated exports below)"""
+"""The model: packing, bonds, heterogeneity, loading geometry, specimen and run plan (pure numpy, SI units).
+
+Nothing here imports LAMMPS: a specimen can be built, inspected and written
+without a simulation engine.
+
+Names are loaded on first use (``lazy_loader``), so importing the package costs nothing.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "packing": ["Packing", "dense_random_packing", "yade_like_packing", "packing_statistics", "read_packing_file", "write_packing_file"],
+        "bonds": ["BondTable", "find_bonds", "bond_properties", "contact_point"],
+        "heterogeneity": ["draw_alpha", "draw_empirical", "cross_section", "read_alpha_file", "load_eild"],
+        "loading": ["ThreePointBending", "three_point_bending", "distance_to_loaders", "flexural_period"],
+        "specimen": ["Specimen", "build_specimen"],
+        "plan": ["RunPlan", "make_plan", "elastic_zone_bonds", "temporal_window"],
+        "timestep": ["critical_timestep"],
+    },
+)

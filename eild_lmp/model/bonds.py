@@ -134,10 +134,28 @@ class BondTable:
         The point lies on the centre line, in the middle of the gap (or of the
         overlap): ``x1 + n (d + R1 - R2) / 2``.
         """
-        x1 = positions[self.id1]
-        d = positions[self.id2] - x1
-        dist = np.linalg.norm(d, axis=1)
-        return x1 + d * ((dist + self.r1 - self.r2) / (2.0 * dist))[:, None]
+        return contact_point(positions[self.id1], positions[self.id2], self.r1, self.r2)
+
+
+def contact_point(x1: np.ndarray, x2: np.ndarray, r1: np.ndarray, r2: np.ndarray) -> np.ndarray:
+    """Yade's ScGeom contact point of sphere pairs: on the centre line, mid-gap (or mid-overlap).
+
+    Parameters
+    ----------
+    x1, x2 : ndarray (n, 3)
+        Centres [m].
+    r1, r2 : ndarray (n,)
+        Radii [m].
+
+    Returns
+    -------
+    ndarray (n, 3)
+        ``x1 + (x2 - x1) (d + r1 - r2) / (2 d)`` [m]; NaN where the centres coincide.
+    """
+    d = x2 - x1
+    dist = np.linalg.norm(d, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return x1 + d * ((dist + r1 - r2) / (2.0 * dist))[:, None]
 
 
 def bond_properties(

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from eild_lmp._arrays import PairIndex
+
 from eild_lmp.errors import InputError
 
 
@@ -128,10 +130,9 @@ def read_alpha_file(path: str | Path, pairs_i: np.ndarray, pairs_j: np.ndarray) 
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"cannot read alpha file: {err}", str(path)) from None
     n_particles = int(max(pairs_i.max(initial=-1), pairs_j.max(initial=-1))) + 1
-    keys = pairs_i.astype(np.int64) * n_particles + pairs_j
-    alpha = np.full(len(keys), np.nan)
-    order = np.argsort(keys)
-    sorted_keys = keys[order]
+    index = PairIndex(pairs_i, pairs_j, n_particles)
+    alpha = np.full(len(pairs_i), np.nan)
+    rows = []  # line number, id1, id2, alpha
     for lineno, line in enumerate(text.splitlines(), start=1):
         body = line.split("#", 1)[0].strip()
         if not body:
@@ -145,16 +146,22 @@ def read_alpha_file(path: str | Path, pairs_i: np.ndarray, pairs_j: np.ndarray) 
             raise InputError(f"line {lineno}: not 'int int float': {body!r}", str(path)) from None
         if not (math.isfinite(val) and val > 0):
             raise InputError(f"line {lineno}: alpha must be a finite number > 0, got {val}", str(path))
-        lo, hi = min(a, b), max(a, b)
-        key = lo * n_particles + hi
-        pos = np.searchsorted(sorted_keys, key)
-        if lo < 0 or hi >= n_particles or pos >= len(sorted_keys) or sorted_keys[pos] != key:
+        rows.append((lineno, a, b, val))
+    if rows:
+        lineno, a, b, val = (np.array(c) for c in zip(*rows))
+        outside = (np.minimum(a, b) < 0) | (np.maximum(a, b) >= n_particles)
+        bond = np.where(outside, -1, index.find(np.clip(a, 0, None), np.clip(b, 0, None)))
+        if np.any(bond < 0):
+            k = int(np.flatnonzero(bond < 0)[0])
             raise InputError(
-                f"line {lineno}: pair ({a}, {b}) is not a bond of this specimen "
+                f"line {lineno[k]}: pair ({a[k]}, {b[k]}) is not a bond of this specimen "
                 "(wrong packing or interaction_range?)",
                 str(path),
             )
-        alpha[order[pos]] = val
+        # a pair given twice: the later line wins
+        _, first_from_end = np.unique(bond[::-1], return_index=True)
+        last = len(bond) - 1 - first_from_end
+        alpha[bond[last]] = val[last]
     missing = np.flatnonzero(np.isnan(alpha))
     if len(missing):
         k = missing[0]

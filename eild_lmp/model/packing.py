@@ -121,11 +121,13 @@ def _mean_sphere_volume(rmin: float, rmax: float) -> float:
 
 
 class _OverlapEnergy:
-    """Quadratic overlap energy of spheres in a box, with a Verlet pair list."""
+    """Quadratic overlap energy of spheres in a box with walls, or in a periodic cell (minimum
+    image), with a Verlet pair list."""
 
-    def __init__(self, radii: np.ndarray, box: np.ndarray, skin: float):
+    def __init__(self, radii: np.ndarray, box: np.ndarray, skin: float, periodic: bool = False):
         self.r = radii
         self.box = box
+        self.periodic = periodic
         self.skin = skin
         self.cut = 2.0 * radii.max() + skin
         self.ref: np.ndarray | None = None
@@ -134,7 +136,8 @@ class _OverlapEnergy:
 
     def _pairs_for(self, x: np.ndarray) -> np.ndarray:
         if self.ref is None or np.max(np.sum((x - self.ref) ** 2, axis=1)) > (0.5 * self.skin) ** 2:
-            self.pairs = cKDTree(x).query_pairs(self.cut, output_type="ndarray")
+            tree = cKDTree(np.mod(x, self.box), boxsize=self.box) if self.periodic else cKDTree(x)
+            self.pairs = tree.query_pairs(self.cut, output_type="ndarray")
             self.ref = x.copy()
             self.n_builds += 1
         return self.pairs
@@ -144,6 +147,8 @@ class _OverlapEnergy:
         n = len(x)
         i, j = self._pairs_for(x).T
         d = x[i] - x[j]
+        if self.periodic:
+            d -= self.box * np.round(d / self.box)
         dist = np.sqrt(np.einsum("ij,ij->i", d, d))
         ov = self.r[i] + self.r[j] - dist
         m = ov > 0
@@ -152,6 +157,8 @@ class _OverlapEnergy:
         grad = np.empty_like(x)
         for k in range(3):
             grad[:, k] = np.bincount(j, fv[:, k], n) - np.bincount(i, fv[:, k], n)
+        if self.periodic:
+            return float(0.5 * np.dot(ov, ov)), grad.ravel()
         lo = np.maximum(self.r[:, None] - x, 0.0)
         hi = np.maximum(x + self.r[:, None] - self.box, 0.0)
         grad += hi - lo
@@ -280,41 +287,6 @@ def dense_random_packing(
     )
 
 
-class _PeriodicOverlapEnergy:
-    """Quadratic overlap energy of spheres in a periodic cell (minimum image), Verlet pair list."""
-
-    def __init__(self, radii: np.ndarray, cell: np.ndarray, skin: float):
-        self.r = radii
-        self.cell = cell
-        self.skin = skin
-        self.cut = 2.0 * radii.max() + skin
-        self.ref: np.ndarray | None = None
-        self.pairs = np.empty((0, 2), dtype=np.intp)
-
-    def _pairs_for(self, x: np.ndarray) -> np.ndarray:
-        if self.ref is None or np.max(np.sum((x - self.ref) ** 2, axis=1)) > (0.5 * self.skin) ** 2:
-            tree = cKDTree(np.mod(x, self.cell), boxsize=self.cell)
-            self.pairs = tree.query_pairs(self.cut, output_type="ndarray")
-            self.ref = x.copy()
-        return self.pairs
-
-    def __call__(self, flat: np.ndarray) -> tuple[float, np.ndarray]:
-        x = flat.reshape(-1, 3)
-        n = len(x)
-        i, j = self._pairs_for(x).T
-        d = x[i] - x[j]
-        d -= self.cell * np.round(d / self.cell)
-        dist = np.sqrt(np.einsum("ij,ij->i", d, d))
-        ov = self.r[i] + self.r[j] - dist
-        m = ov > 0
-        i, j, ov, d, dist = i[m], j[m], ov[m], d[m], dist[m]
-        fv = (ov / dist)[:, None] * d
-        grad = np.empty_like(x)
-        for k in range(3):
-            grad[:, k] = np.bincount(j, fv[:, k], n) - np.bincount(i, fv[:, k], n)
-        return float(0.5 * np.dot(ov, ov)), grad.ravel()
-
-
 def yade_like_packing(
     box_m,
     radius_min_m: float,
@@ -366,11 +338,11 @@ def yade_like_packing(
     if np.any(cell < 2 * radii.max()):
         raise InputError(f"the box {box * 1e3} mm is thinner than one sphere diameter")
     x = rng.uniform(0.0, 1.0, (n, 3)) * cell
-    energy = _PeriodicOverlapEnergy(radii * (1.0 + GAP_FACTOR), cell, skin=0.4)
+    energy = _OverlapEnergy(radii * (1.0 + GAP_FACTOR), cell, skin=0.4, periodic=True)
     res = minimize(energy, x.ravel(), jac=True, method="L-BFGS-B",
                    options=dict(maxiter=max_iterations, maxcor=10, ftol=0.0, gtol=1e-12))
     x = np.mod(res.x.reshape(-1, 3), cell)
-    e, _ = _PeriodicOverlapEnergy(radii, cell, skin=0.4)(x.ravel())
+    e, _ = _OverlapEnergy(radii, cell, skin=0.4, periodic=True)(x.ravel())
     if e > 0:
         raise InputError(
             f"could not remove all overlaps at bulk fraction {phi:.3f} in a periodic "

@@ -103,12 +103,24 @@ class RunPlan:
     bond_law: str
     tan_phi: float
     wall_young: float
-    wall_poisson: float
+    wall_ks_over_kn: float
     young: float
-    poisson: float
+    sphere_ks_over_kn: float
     elastic_zone_radius: float = 0.0
     loader_facets: bool = False
     engagement_velocity: float = 0.0
+
+    @property
+    def law(self):
+        """The bond law's class instance (:mod:`eild_lmp.laws`)."""
+        from eild_lmp.laws import bond_law
+
+        return bond_law(self.bond_law)
+
+    def time_step_note(self) -> str:
+        """The time step against its critical estimate, for messages about instability."""
+        return (f"dt = {self.dt:.4g} s, critical step {self.dt_critical:.4g} s "
+                f"(dt/dt_crit = {self.dt / self.dt_critical:.3g}); reduce [solver] dt_s or timestep_fraction")
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -175,7 +187,8 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     r_mean = float(rc.mean())
     kn_c = young * r_mean
     mu = math.tan(math.radians(mat.friction_deg))
-    # sphere-loader contact as Yade's facet contact: the plugin's walls take E and nu of both sides
+    # sphere-loader contact as Yade's facet contact: the plugin's walls take E and ks/kn of both
+    # sides (Yade's FrictMat calls ks/kn "poisson")
     e_w, nu_w = load.wall_young_GPa * 1e9, load.wall_poisson
     nu_s = mat.ks_over_kn
     mu_w = math.tan(math.radians(min(load.wall_friction_deg, mat.friction_deg)))
@@ -217,9 +230,9 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         bond_law=sol.bond_law,
         tan_phi=float(mu),
         wall_young=float(e_w),
-        wall_poisson=float(nu_w),
+        wall_ks_over_kn=float(nu_w),
         young=float(young),
-        poisson=float(nu_s),
+        sphere_ks_over_kn=float(nu_s),
         elastic_zone_radius=(float(load.elastic_zone_radii * geom.loader_radius)
                              if load.loader_contact == "elastic_zone" else 0.0),
         loader_facets=load.loader_shape == "polygon" and load.polygon_contacts == "facets",

@@ -27,6 +27,7 @@ import pandas as pd
 from eild_lmp.model import heterogeneity as het
 from eild_lmp.model.bonds import BondTable, bond_properties, find_bonds
 from eild_lmp.errors import InputError
+from eild_lmp.laws import bond_law
 from eild_lmp.model.packing import (
     Packing,
     dense_random_packing,
@@ -191,8 +192,8 @@ def build_specimen(scene: Scene) -> Specimen:
         packing = _packing_for(scene)
     source = str(scene.specimen.packing_file or "generated packing")
     shrink, overlap_info = _contact_shrink(packing, scene.specimen.max_overlap_fraction, source)
-    if scene.solver.bond_law == "jcfpm":
-        # jcfpm keeps broken bonds as contacts measured from d0: overlaps release no push
+    if bond_law(scene.solver.bond_law).keeps_broken_bonds:
+        # broken bonds stay contacts measured from d0: overlaps release no push
         shrink = 1.0
     i, j, d0 = find_bonds(packing.positions, packing.radii, mat.interaction_range)
     if len(i) == 0:

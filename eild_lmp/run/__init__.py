@@ -1,1 +1,18 @@
-"""(curated exports below)"""
+"""Running a scene into a run directory, and reading run directories back.
+
+Names are loaded on first use (``lazy_loader``), so importing the package costs nothing.
+"""
+
+import lazy_loader as _lazy
+
+__getattr__, __dir__, __all__ = _lazy.attach(
+    __name__,
+    submod_attrs={
+        "runner": ["run_scene", "resume_run", "write_deck_dir", "format_summary"],
+        "rundir": ["RunDirectory"],
+        "results": ["RunResults", "load_run"],
+        "summary": ["load_results", "break_results", "break_modes", "trailing_mean"],
+        "validity": ["ValidityCriteria", "flexural_validity", "format_validity"],
+        "yade_runs": ["YadeRun", "read_yade_3pb"],
+    },
+)

@@ -2,32 +2,36 @@
 
 Layout (all CSV are comma separated with a header; SI units in column names)::
 
-    scene.toml      the resolved scene (every default filled in)
-    summary.json    results and provenance (see eild_lmp.run.summary)
-    load.csv        step,time_s,deflection_mm,load_N,broken_tensile,broken_shear
-    bonds.csv       bond_id,id1,id2,r1_m,r2_m,d0_m,kn_N_m,ks_N_m,alpha,area_m2,fn_max_N,fs_max_N
-    breaks.csv      step,time_s,bond_id,id1,id2,x_m,y_m,z_m,mode,fn_N,fs_N
-    particles.csv   id,x_m,y_m,z_m,r_m (initial)
-    deck/           specimen.data, bond_coeffs.lmp, setup.lmp, in.eild
-    log.lammps      the LAMMPS log
-    load.raw        LAMMPS's own load record (fix ave/time)
-    ae/             in-run acoustic-emission records (when [ae] enabled)
+    scene.toml        the resolved scene (every default filled in): `eild-lmp run` on it repeats the run
+    summary.json      status, results, validity and provenance (eild_lmp.run.summary, .validity)
+    load.csv          step,time_s,deflection_mm,load_N,broken_tensile,broken_shear,reaction1_N,reaction2_N
+    breaks.csv        step,time_s,bond_id,id1,id2,x_m,y_m,z_m,mode,fn_N,fs_N,state_step
+    bonds.csv         bond_id,id1,id2,r1_m,r2_m,d0_m,kn_N_m,ks_N_m,alpha,area_m2,fn_max_N,fs_max_N
+    particles.csv     id,x_m,y_m,z_m,r_m (initial)
+    loader_zone.csv   would-be breaks of the bonds kept elastic near the loaders (loader_contact = "elastic_zone")
+    deck/             specimen.data, bond_coeffs.lmp, setup.lmp, resume.lmp, in.eild (runs without eild-lmp)
+    load.raw          LAMMPS's own load record (fix ave/time)
+    log.lammps        the LAMMPS log (log.resume.STEP.lammps after a resume)
+    traj.lammpstrj    positions every [output] dump_every steps (when asked)
+    ae/               in-run AE records: nearby.npz + energy_NNNNN.npz (mode "record") or
+                      online_events.csv (mode "online"), and recording.json
+    ae_events.csv     the AE events of the analysis after the run, ae_summary.json its statistics
+    checkpoint/       restart files and reporter states (--checkpoint-every), for `eild-lmp resume`
 
 Every file is written to a temporary name and renamed when complete
 (:mod:`eild_lmp._io`), so a killed run never leaves a truncated CSV that
-looks complete.
+looks complete; summary.json says "running" until the run ends.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import shutil
 from pathlib import Path
 from typing import Any
 
-from eild_lmp._io import write_text
-from eild_lmp.errors import InputError, OutputExistsError
+from eild_lmp._io import claim_output_dir, clear_output_dir, write_text
+from eild_lmp.errors import InputError
 
 #: files whose presence marks a directory as an eild-lmp run or deck directory
 MARKERS = ("scene.toml", "deck")
@@ -88,26 +92,13 @@ def prepare_output(path: str | os.PathLike, force: bool = False) -> RunDirectory
         not an eild-lmp directory).
     """
     rd = RunDirectory(path)
-    if rd.path.exists() and not rd.path.is_dir():
-        raise OutputExistsError(f"output path exists and is not a directory: {rd.path}")
-    if rd.exists():
-        if not force:
-            raise OutputExistsError(
-                f"output directory exists and is not empty: {rd.path} "
-                "(choose another --out, or pass --force to replace it)"
-            )
-        if not rd.is_run_directory():
-            raise OutputExistsError(
-                f"refusing to replace {rd.path}: it is not an eild-lmp run or deck directory"
-            )
+    claim_output_dir(rd.path, force, MARKERS, "an eild-lmp run or deck directory")
     return rd
 
 
 def clear_for_writing(rd: RunDirectory, force: bool) -> None:
     """Create the directory, removing an old run there when ``force`` allows it."""
-    if rd.exists() and force and rd.is_run_directory():
-        shutil.rmtree(rd.path)
-    rd.path.mkdir(parents=True, exist_ok=True)
+    clear_output_dir(rd.path, force, MARKERS)
 
 
 def write_scene(path: Path, scene) -> None:

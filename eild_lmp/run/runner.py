@@ -11,6 +11,7 @@ from __future__ import annotations
 import platform
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -19,14 +20,14 @@ import pandas as pd
 from eild_lmp import __version__
 from eild_lmp.lammps import runtime as rt
 from eild_lmp.lammps.deck import TRAJ_COLUMNS, DeckFiles, final_frame_command, write_deck
+from eild_lmp.lammps.checkpoint import Checkpoint, read_checkpoint, restore_reporters
 from eild_lmp.lammps.engine import Engine
-from eild_lmp.errors import EildError, InputError, RunFailedError
+from eild_lmp.errors import InputError, RunFailedError
 from eild_lmp.model.plan import RunPlan, elastic_zone_bonds, make_plan
 from eild_lmp.ae.live.online import OnlineAE
 from eild_lmp.ae.live.online_plugin import PluginOnlineAE
 from eild_lmp.ae.live.recorder import AERecorder
 from eild_lmp.lammps.reporters import (
-    BpmBreakState,
     BreakLog,
     ElasticZoneMonitor,
     Progress,
@@ -37,33 +38,8 @@ from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output,
 from eild_lmp._io import write_csv, write_json, write_text
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen, build_specimen
-from eild_lmp.run.summary import break_results, cumulative_modes, load_results
+from eild_lmp.run.summary import break_modes, break_results, cumulative_modes, load_results
 from eild_lmp.run.validity import ValidityCriteria, flexural_validity, format_validity
-
-
-def _collective(fn, comm):
-    """Run ``fn`` on rank 0 and broadcast its result; raise its error on every rank.
-
-    An eild-lmp error is raised as it is on every rank; any other exception is
-    raised on rank 0 and, as an :class:`EildError` naming it, on the others, so
-    that no rank is left waiting for a broadcast that never comes.
-    """
-    result, err, foreign = None, None, None
-    if comm.Get_rank() == 0:
-        try:
-            result = fn()
-        except EildError as e:
-            err = e
-        except BaseException as e:  # noqa: BLE001 - re-raised below, after the other ranks know
-            foreign = e
-    err, failed = comm.bcast((err, None if foreign is None else f"{type(foreign).__name__}: {foreign}"), root=0)
-    if foreign is not None:
-        raise foreign
-    if failed is not None:
-        raise EildError(f"rank 0 failed: {failed}")
-    if err is not None:
-        raise err
-    return comm.bcast(result, root=0)
 
 
 def check_checkpoint_interval(every: int | None) -> None:
@@ -77,7 +53,7 @@ def check_checkpoint_interval(every: int | None) -> None:
     from eild_lmp.lammps.deck import CHECKPOINT_GRAIN
 
     if every is not None and (every <= 0 or every % CHECKPOINT_GRAIN):
-        raise InputError(f"--checkpoint-every must be a positive multiple of {CHECKPOINT_GRAIN} steps, got {every}")
+        raise InputError(f"checkpoint_every (--checkpoint-every) must be a positive multiple of {CHECKPOINT_GRAIN} steps, got {every}")
 
 
 def write_outputs_of_specimen(rd: RunDirectory, scene: Scene, specimen: Specimen, plan: RunPlan) -> DeckFiles:
@@ -130,22 +106,16 @@ def _read_raw_load(path: Path) -> pd.DataFrame:
     return df.drop_duplicates("step", keep="last").reset_index(drop=True)
 
 
-def _breaks_frame(scene: Scene, specimen: Specimen, plan: RunPlan, log: BreakLog, modes) -> pd.DataFrame:
+def _breaks_frame(specimen: Specimen, plan: RunPlan, log: BreakLog, states: dict | None) -> pd.DataFrame:
     steps, bonds, points = log.arrays()
     b = specimen.bonds
-    fn = np.full(len(bonds), np.nan)
-    fs = np.full(len(bonds), np.nan)
-    sstep = np.full(len(bonds), -1, np.int64)
+    n = len(bonds)
+    fn, fs = np.full(n, np.nan), np.full(n, np.nan)
+    sstep, law_mode = np.full(n, -1, np.int64), np.zeros(n, int)
     for k, bid in enumerate(bonds):
-        rec = modes.get(int(bid)) if modes else None
+        rec = states.get(int(bid)) if states else None
         if rec is not None:
-            _, _, fn[k], fs[k], sstep[k] = rec[:5]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        tensile_term = fn / b.fn_max[bonds]
-        shear_term = fs / b.fs_max[bonds]
-    mode = np.where(np.isnan(fn), "unknown", np.where(tensile_term >= shear_term, "tensile", "shear"))
-    if modes and len(next(iter(modes.values()))) > 5:  # the bond law said which criterion failed
-        mode = np.array([{1: "tensile", 2: "shear"}[modes[int(k)][5]] for k in bonds], dtype=object)
+            fn[k], fs[k], sstep[k], law_mode[k] = rec.fn, rec.fs, rec.state_step, rec.mode or 0
     known = sstep >= 0
     df = pd.DataFrame(
         {
@@ -157,7 +127,7 @@ def _breaks_frame(scene: Scene, specimen: Specimen, plan: RunPlan, log: BreakLog
             "x_m": points[:, 0],
             "y_m": points[:, 1],
             "z_m": points[:, 2],
-            "mode": mode,
+            "mode": break_modes(fn, fs, b.fn_max[bonds], b.fs_max[bonds], law_mode),
             # the force that broke the bond (its state in the break step)
             "fn_N": np.where(known, fn, np.nan),
             "fs_N": np.where(known, fs, np.nan),
@@ -208,7 +178,7 @@ def run_scene(
     t_start = time.perf_counter()
     comm = comm if comm is not None else rt.comm()
     check_checkpoint_interval(checkpoint_every)
-    rd = _collective(lambda: prepare_output(out, force), comm)
+    rd = rt.collective(lambda: prepare_output(out, force), comm)
 
     def build():
         specimen = build_specimen(scene)
@@ -219,9 +189,9 @@ def run_scene(
                                 "note": "the run has not finished (or was killed): see checkpoint/"})
         return specimen, plan, files
 
-    specimen, plan, files = _collective(build, comm)
-    return _execute(scene, rd, specimen, plan, files.setup, progress, checkpoint_every, t_start, resume=None,
-                    comm=comm)
+    specimen, plan, files = rt.collective(build, comm)
+    return _execute(_Run(scene, rd, specimen, plan, files.setup, comm, t_start), progress, checkpoint_every,
+                    resume=None)
 
 
 def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_every: int | None = None,
@@ -230,9 +200,14 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
 
     Outputs written after the checkpoint by the interrupted run (load records,
     AE chunks) are discarded first, so the continued run writes them again.
+
+    Raises
+    ------
+    InputError
+        No checkpoint, a completed run, a scene that no longer builds the run's
+        specimen, or a checkpoint another eild-lmp version wrote; nothing is changed.
     """
     import json
-    import pickle
 
     from eild_lmp.scene import load_scene
 
@@ -242,44 +217,84 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
     rd = RunDirectory(run_dir)
 
     def load():
-        latest = rd / "checkpoint" / "latest.json"
-        if not latest.is_file():
-            raise InputError(f"{rd.path} has no checkpoint (run it with --checkpoint-every N)")
         if rd.summary.is_file() and json.loads(rd.summary.read_text()).get("status") == "completed":
             raise InputError(f"{rd.path} already completed; nothing to resume")
-        info = json.loads(latest.read_text())
+        cp = read_checkpoint(rd / "checkpoint")
         scene = load_scene(rd.scene)
         specimen = build_specimen(scene)
         kn = pd.read_csv(rd.bonds, usecols=["kn_N_m"])["kn_N_m"].to_numpy()
         if len(kn) != specimen.n_bonds or not np.array_equal(kn, specimen.bonds.kn):
             raise InputError(f"the scene no longer builds the specimen of {rd.path} (bonds.csv differs)")
         plan = make_plan(scene, specimen)
-        state = pickle.loads((rd / "checkpoint" / info["state"]).read_bytes())
         # forget what the killed run wrote after the checkpoint
         raw = rd / "load.raw"
         if raw.is_file():
             lines = raw.read_text().splitlines(keepends=True)
-            kept = [l for l in lines if l.startswith("#") or (l.strip() and int(float(l.split()[0])) <= info["step"])]
+            kept = [l for l in lines if l.startswith("#") or (l.strip() and int(float(l.split()[0])) <= cp.step)]
             write_text(raw, "".join(kept))
-        chunks = state["states"].get("AERecorder", {}) or {}
+        chunks = cp.states.get("AERecorder", {}) or {}
         for f in sorted(rd.ae.glob("energy_*.npz")) if rd.ae.is_dir() else []:
             if int(f.stem.split("_")[1]) >= chunks.get("chunks", 0):
                 f.unlink()
-        return scene, specimen, plan, info, state
+        return scene, specimen, plan, cp
 
-    scene, specimen, plan, info, state = _collective(load, comm)
-    restart = rd / "checkpoint" / info["restart"]
-    return _execute(scene, rd, specimen, plan, rd.deck / "resume.lmp", progress, checkpoint_every, t_start,
-                    resume={"restart": restart, "step": info["step"], "states": state["states"]}, comm=comm)
+    scene, specimen, plan, cp = rt.collective(load, comm)
+    run = _Run(scene, rd, specimen, plan, rd.deck / "resume.lmp", comm, t_start)
+    return _execute(run, progress, checkpoint_every, resume=cp)
 
 
-def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, t_start, resume, comm) -> dict:
+@dataclass
+class _Run:
+    """What one run's execution works on."""
+
+    scene: Scene
+    rd: RunDirectory
+    specimen: Specimen
+    plan: RunPlan
+    setup_file: Path
+    comm: object
+    t_start: float
+
+
+def _reporters(run: _Run, progress: bool | None, guard_every: int) -> dict:
+    """The run's reporters by role (None where the run has none)."""
+    scene, specimen, plan = run.scene, run.specimen, run.plan
+    law = plan.law
+    recorder = online = monitor = None
+    if plan.ae_enabled and plan.ae_mode == "record":
+        recorder = AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, run.rd.ae)
+    elif plan.ae_enabled:
+        # with jcfpm the plugin sums the energies: Python works only at the steps with breaks
+        detector = PluginOnlineAE if law.energy_sums == "plugin" else OnlineAE
+        online = detector(specimen, scene.ae.lambda_analysis, scene.ae.cluster, plan.vp, plan.dt, directory=run.rd.ae)
+    speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
+    zone = elastic_zone_bonds(specimen, plan)
+    if len(zone):
+        b = specimen.bonds
+        monitor = ElasticZoneMonitor(zone, b.fn_max, b.fs_max, plan.tan_phi, plan.record_every)
+    show = scene.output.progress if progress is None else progress
+    return {
+        "breaks": BreakLog(),
+        "classifier": law.break_state_reporter(specimen),
+        "recorder": recorder,
+        "online": online,
+        "stop": StopRule(plan),
+        "guard": StabilityGuard(guard_every, speed_limit, plan.dt, plan.dt_critical, n_bonds=len(specimen.bonds),
+                                burst_steps=plan.record_every * plan.smooth_records),
+        "progress": Progress(plan.record_every, plan.max_steps, enabled=show),
+        "monitor": monitor,
+        "zone": zone,
+    }
+
+
+def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -> dict:
+    scene, rd, specimen, plan, comm, t_start = run.scene, run.rd, run.specimen, run.plan, run.comm, run.t_start
     rank, size = comm.Get_rank(), comm.Get_size()
     t_setup = time.perf_counter() - t_start
-    # bpm break states (read at the break step) and AE windows need every step; above the
+    # break states read at the break step and AE windows need every step; above the
     # critical step a blow-up takes a few steps, so the stability guard looks at every one
     guard_every = 1 if plan.dt > plan.dt_critical else plan.record_every
-    per_step = plan.bond_law == "bpm_rotational" or plan.ae_enabled or guard_every == 1
+    per_step = plan.law.needs_every_step or plan.ae_enabled or guard_every == 1
     every = 1 if per_step else plan.record_every
     from eild_lmp.lammps.plugin import plugin_path
 
@@ -288,32 +303,20 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
     variables = {"brk_every": every, "plugin": plugin_path()}
     log = rd.log
     if resume:
-        variables["restart"] = resume["restart"]
-        log = rd / f"log.resume.{resume['step']}.lammps"
-    eng = Engine(specimen, plan, setup_file, rd.path, log=log, variables=variables, comm=comm)
-    breaks = BreakLog()
-    classifier = BpmBreakState(specimen) if plan.bond_law == "bpm_rotational" else None
-    recorder = online = None
-    if plan.ae_enabled and plan.ae_mode == "record":
-        recorder = AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, rd.ae)
-    elif plan.ae_enabled:
-        # with jcfpm the plugin sums the energies: Python works only at the steps with breaks
-        detector = PluginOnlineAE if plan.bond_law == "jcfpm" else OnlineAE
-        online = detector(specimen, scene.ae.lambda_analysis, scene.ae.cluster, plan.vp, plan.dt, directory=rd.ae)
-    speed_limit = max(100.0 * plan.piston_velocity, 0.02 * plan.vp)
-    guard = StabilityGuard(guard_every, speed_limit, plan.dt, plan.dt_critical, n_bonds=len(specimen.bonds),
-                           burst_steps=plan.record_every * plan.smooth_records)
-    stop = StopRule(plan)
-    show = scene.output.progress if progress is None else progress
-    bar = Progress(plan.record_every, plan.max_steps, enabled=show)
-    zone = elastic_zone_bonds(specimen, plan)
-    monitor = None
-    if len(zone):
-        b = specimen.bonds
-        monitor = ElasticZoneMonitor(zone, b.fn_max, b.fs_max, plan.tan_phi, plan.record_every)
-    eng.attach(*(r for r in (breaks, classifier, recorder, online, stop, guard, bar, monitor) if r is not None))
+        variables["restart"] = resume.restart
+        log = rd / f"log.resume.{resume.step}.lammps"
+    eng = Engine(specimen, plan, run.setup_file, rd.path, log=log, variables=variables, comm=comm)
+    rep = _reporters(run, progress, guard_every)
+    order = ("breaks", "classifier", "recorder", "online", "stop", "guard", "progress", "monitor")
+    eng.attach(*(rep[k] for k in order if rep[k] is not None))
+    breaks, classifier, recorder, online, monitor, zone = (rep[k] for k in ("breaks", "classifier", "recorder",
+                                                                             "online", "monitor", "zone"))
     if resume:
-        eng.restore(resume["states"])
+        try:
+            restore_reporters(eng, resume)
+        except InputError:
+            eng.close()
+            raise
     if scene.output.dump_every:
         eng.lmp.command(
             f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj {TRAJ_COLUMNS}"
@@ -372,7 +375,7 @@ def _execute(scene, rd, specimen, plan, setup_file, progress, checkpoint_every, 
         summary["checkpoint_every"] = checkpoint_every
         summary["warnings"] = warnings
         if resume:
-            summary["resumed_from_step"] = resume["step"]
+            summary["resumed_from_step"] = resume.step
         write_json(rd.summary, summary)
     summary = comm.bcast(summary, root=0)
     if status == "failed":
@@ -385,7 +388,7 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
     load = _read_raw_load(raw_load) if raw_load.is_file() else pd.DataFrame(
         columns=["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken"]
     )
-    brk = _breaks_frame(scene, specimen, plan, breaks, modes)
+    brk = _breaks_frame(specimen, plan, breaks, modes)
     write_csv(rd.breaks, brk)
     tens, shear = cumulative_modes(load["step"].to_numpy(), brk)
     load_csv = pd.DataFrame(
@@ -428,13 +431,7 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
         **res,
         **counts,
         "validity": validity,
-        "mode_rule": (
-            "bpm_rotational breaks on Fr/Fcr + |Fs|/Fcs >= 1; a break is 'tensile' when Fr/Fcr >= "
-            "|Fs|/Fcs in the force state that broke it (evaluated at the break step)"
-            if plan.bond_law == "bpm_rotational"
-            else "reported by jcfpm: tensile when the stretch exceeds Fn_max/kn, shear when "
-            "|Fs| > Fs_max + Fn tan(phi) (Mohr-Coulomb), as Yade's JCFpm"
-        ),
+        "mode_rule": plan.law.mode_rule,
         "breaks_without_state": int(np.sum(brk["state_step"] < 0)) if len(brk) else 0,
         "span_mm": plan.geometry.span * 1e3,
         "height_mm": plan.geometry.height * 1e3,

@@ -42,7 +42,7 @@ from typing import Annotated, Any, Union
 from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator
 
 from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError
-from eild_lmp.scene import Scene, _format_errors, load_scene, read_toml, scene_from_dict
+from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_updates, read_toml, scene_from_dict
 
 Shape = Union[float, str]
 
@@ -156,9 +156,9 @@ class Study:
         try:
             self.config = StudyConfig.model_validate(data)
         except ValidationError as err:
-            raise InputError(_format_errors(err).replace("invalid scene", "invalid study file"), str(path)) from None
+            raise InputError(format_validation_errors(err, "study file"), str(path)) from None
         if scale is not None and not (0 < scale <= 1):
-            raise InputError(f"--scale must be in (0, 1], got {scale}")
+            raise InputError(f"scale (--scale) must be in (0, 1], got {scale}")
         for flag, v in (("--replicates", replicates), ("--ranks-per-case", ranks_per_case)):
             if v is not None and v < 1:
                 raise InputError(f"{flag} must be >= 1, got {v}")
@@ -189,16 +189,10 @@ class Study:
         return [shape_label(x) for x in self.config.study.shapes]
 
     def _case_scene(self, shape: float, replicate: int) -> Scene:
-        data = self.base.to_toml_dict()
         for section, values in self.config.overrides.items():
             if not isinstance(values, dict):
                 raise InputError(f"[overrides] {section} must be a table of scene keys", str(self.path))
-            node = data.setdefault(section, {})
-            for k, v in values.items():
-                if isinstance(v, dict) and isinstance(node.get(k), dict):
-                    node[k] = {**node[k], **v}
-                else:
-                    node[k] = v
+        data = merge_updates(self.base.to_toml_dict(), self.config.overrides)
         het = data["heterogeneity"]
         if het.get("alpha_file") or het.get("eild"):
             raise InputError("the base scene fixes alpha_w (alpha_file or eild); a shape study needs weibull_shape",
@@ -213,7 +207,7 @@ class Study:
             het["seed"] = het.get("seed", 12345) + replicate
         if self.scale is not None and self.scale != 1:
             if sp.get("packing_file"):
-                raise InputError("--scale cannot shrink a specimen read from a packing_file", str(self.path))
+                raise InputError("scale (--scale) cannot shrink a specimen read from a packing_file", str(self.path))
             for k in ("length_mm", "height_mm", "depth_mm"):
                 sp[k] = sp[k] * self.scale
             lr = data["loading"].get("loader_radius_mm")
@@ -338,7 +332,7 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
         ``cases``: ``{case key: status}`` after the study; ``report``: path or None.
     """
     from eild_lmp.lammps import runtime as rt
-    from eild_lmp.run.runner import _collective
+    from eild_lmp.lammps.runtime import collective
 
     world = rt.comm()
     k = study.ranks_per_case
@@ -348,7 +342,7 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
     groups = world.Get_size() // k
     color = world.Get_rank() // k
     comm = world.Split(color, world.Get_rank()) if groups > 1 else world
-    out = _collective(lambda: prepare_study_dir(study, out), world)
+    out = collective(lambda: prepare_study_dir(study, out), world)
 
     def start():
         (out / "cases").mkdir(parents=True, exist_ok=True)
@@ -356,7 +350,7 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
 
         write_json(out / "study.json", study.resolved())
 
-    _collective(start, world)
+    collective(start, world)
     mine = assign_cases(study.cases, groups)[color]
     head = comm.Get_rank() == 0
     prefix = f"[{study.name}" + (f" group {color}/{groups}]" if groups > 1 else "]")
@@ -388,10 +382,11 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
 def _run_case(study: Study, case: Case, rd: Path, comm, say, progress: bool, retry_failed: bool) -> str:
     """Run, resume or skip one case on ``comm``; its status afterwards."""
     from eild_lmp.ae.analysis import analyze_after_run
-    from eild_lmp.run.runner import _collective, resume_run, run_scene
+    from eild_lmp.lammps.runtime import collective
+    from eild_lmp.run.runner import resume_run, run_scene
 
     label = f"replicate {case.replicate} shape {case.shape}"
-    st = _collective(lambda: case_status(rd), comm)
+    st = collective(lambda: case_status(rd), comm)
     if st == "completed":
         say(f"{label}: completed earlier, skipped")
     elif st == "failed" and not retry_failed:

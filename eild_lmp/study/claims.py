@@ -127,14 +127,14 @@ def load_claims(path: str | Path) -> ClaimFile:
     InputError
         The file is missing, not TOML, or a claim is malformed (the claim and key are named).
     """
-    from eild_lmp.scene import _format_errors, read_toml
+    from eild_lmp.scene import format_validation_errors, read_toml
 
     path = Path(path)
     data = read_toml(path, "claims file")
     try:
         cf = ClaimFile.model_validate(data)
     except ValidationError as err:
-        raise InputError(_format_errors(err).replace("invalid scene", "invalid claims file"), str(path)) from None
+        raise InputError(format_validation_errors(err, "claims file"), str(path)) from None
     seen = set()
     for spec in cf.claim:
         if spec.id in seen:

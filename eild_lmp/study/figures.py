@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
+from matplotlib.patches import Rectangle
 
 from eild_lmp.viz import plots
-from eild_lmp.viz.plots import plt
+from eild_lmp.viz.plots import subplots
 from eild_lmp.run.results import RunResults
 
 _COLORS = {"2": "tab:red", "4": "tab:blue", "6": "tab:green", "inf": "k"}
@@ -30,7 +31,7 @@ def _shape_title(label: str) -> str:
 def _panels(n: int, width: float = 5.2, height: float = 3.2, ncols: int = 2):
     ncols = min(ncols, n)
     nrows = int(np.ceil(n / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(width * ncols, height * nrows), squeeze=False)
+    fig, axes = subplots(nrows, ncols, figsize=(width * ncols, height * nrows), squeeze=False)
     for ax in axes.flat[n:]:
         ax.set_visible(False)
     return fig, list(axes.flat[:n])
@@ -40,7 +41,7 @@ def alpha_distributions(cases: dict[str, RunResults], ax=None):
     """Fig. 3: the Weibull densities of alpha_w and the values drawn for each case's bonds."""
     fig = None
     if ax is None:
-        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        fig, ax = subplots(figsize=(6.5, 4.2))
     a = np.linspace(1e-3, 3.0, 600)
     for k, (label, r) in enumerate(cases.items()):
         alpha = r.bonds["alpha"].to_numpy()
@@ -64,7 +65,7 @@ def bond_strengths(cases: dict[str, RunResults], ax=None):
     """Fig. 4: distributions of the bond tensile strength Fn_max = t A over each case's bonds."""
     fig = None
     if ax is None:
-        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        fig, ax = subplots(figsize=(6.5, 4.2))
     hi = max(float(np.quantile(r.bonds["fn_max_N"], 0.995)) for r in cases.values())
     for k, (label, r) in enumerate(cases.items()):
         fn = r.bonds["fn_max_N"].to_numpy()
@@ -80,7 +81,7 @@ def load_deflection(cases: dict[str, RunResults], ax=None):
     """Fig. 6a: load against piston deflection, all shapes in one plot."""
     fig = None
     if ax is None:
-        fig, ax = plt.subplots(figsize=(6.5, 4.2))
+        fig, ax = subplots(figsize=(6.5, 4.2))
     for k, (label, r) in enumerate(cases.items()):
         ax.plot(r.load["deflection_mm"], r.load["load_N"] / 1e3, lw=0.9, color=_color(label, k),
                 label=f"{_shape_title(label)}: peak {r.summary['peak_load_N'] / 1e3:.2f} kN")
@@ -132,7 +133,7 @@ def _face(ax, r: RunResults) -> None:
     h = g["height"] * 1e3
     x0 = r.particles["x_m"].min() * 1e3 - 1.5
     x1 = r.particles["x_m"].max() * 1e3 + 1.5
-    ax.add_patch(plt.Rectangle((x0, 0), x1 - x0, h, fill=False, lw=0.6, color="0.5"))
+    ax.add_patch(Rectangle((x0, 0), x1 - x0, h, fill=False, lw=0.6, color="0.5"))
     for sx in g["support_x"]:
         ax.plot(sx * 1e3, 0, "^", color="0.3", ms=6)
     ax.plot(g["piston_x"] * 1e3, h, "v", color="0.3", ms=6)
@@ -164,7 +165,7 @@ def ae_locations(cases: dict[str, RunResults]):
 
 def magnitude_map(r: RunResults, title: str = ""):
     """Fig. 10: AE events coloured by magnitude (size by breaks) over the broken bonds."""
-    fig, ax = plt.subplots(figsize=(9, 3.6))
+    fig, ax = subplots(figsize=(9, 3.6))
     _face(ax, r)
     br = r.breaks
     ax.scatter(br["x_m"] * 1e3, br["z_m"] * 1e3, s=2, color="0.6", lw=0, label=f"broken bonds ({len(br)})")
@@ -195,7 +196,7 @@ def rupture_plane(r: RunResults, share: float = 0.9) -> tuple[float, float] | No
 def rupture_events(r: RunResults, min_breaks: int = 10):
     """Figs. 11-13 (one shape): events with >= ``min_breaks`` breaks on the beam face, and
     their magnitude against log10(number of breaks) with the least-squares line."""
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 3.8), gridspec_kw={"width_ratios": [2.2, 1]})
+    fig, (ax, bx) = subplots(1, 2, figsize=(12, 3.8), gridspec_kw={"width_ratios": [2.2, 1]})
     _face(ax, r)
     ax.scatter(r.breaks["x_m"] * 1e3, r.breaks["z_m"] * 1e3, s=2, color="0.7", lw=0)
     band = rupture_plane(r)

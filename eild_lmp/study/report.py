@@ -16,7 +16,6 @@ import json
 import math
 from pathlib import Path
 
-import numpy as np
 
 from eild_lmp.errors import InputError
 from eild_lmp.study.results import StudyResults, load_study

@@ -19,7 +19,7 @@ def heterogeneity_figures(scene: Scene | None, shapes, out, force: bool = False)
     specimen, with alpha_w drawn as the scene would draw it for each shape
     (its cutoffs, scale, seed and area rule).
     """
-    from eild_lmp.viz.plots import plt
+    from eild_lmp.viz.plots import subplots
 
     from eild_lmp.viz import plots
     from eild_lmp.model.specimen import build_specimen
@@ -31,10 +31,10 @@ def heterogeneity_figures(scene: Scene | None, shapes, out, force: bool = False)
     out = Path(out)
     paths = [out / "alpha_pdfs.png", out / "bond_strengths.png"]
     if any(p.exists() for p in paths) and not force:
-        raise OutputExistsError(f"{out} already holds these figures (pass --force to replace them)")
+        raise OutputExistsError(f"{out} already holds these figures (force=True, or --force, replaces them)")
     out.mkdir(parents=True, exist_ok=True)
     h = scene.heterogeneity
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     a = np.linspace(1e-3, 3.0, 600)
     for k in shapes:
         if math.isinf(k):
@@ -52,7 +52,7 @@ def heterogeneity_figures(scene: Scene | None, shapes, out, force: bool = False)
     b = spec.bonds
     rmin = np.minimum(b.r1, b.r2)
     t = scene.material.tensile_MPa * 1e6
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = subplots(figsize=(6, 4))
     for k in shapes:
         alpha = het.draw_alpha(len(b), k, h.weibull_scale, h.cutoff_min, h.cutoff_max, h.seed)
         fn = t * het.cross_section(alpha, rmin, h.area_rule)

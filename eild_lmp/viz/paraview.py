@@ -19,15 +19,18 @@ with the initial positions. Times in the ``.pvd`` files are in seconds.
 
 from __future__ import annotations
 
-import shutil
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from eild_lmp.errors import InputError, OutputExistsError
+from eild_lmp._io import claim_output_dir, clear_output_dir
+from eild_lmp.errors import InputError
 from eild_lmp.run.results import load_run
+
+#: what marks a directory as a ParaView export of eild-lmp
+_MARKERS = ("particles.pvd",)
 
 MODE_CODE = {"tensile": 1, "shear": 2}
 
@@ -92,13 +95,11 @@ def export_paraview(run_dir: str | Path, out: str | Path | None = None, every: i
     import meshio
 
     if every < 1:
-        raise InputError(f"--every must be >= 1, got {every}")
+        raise InputError(f"every (--every) must be >= 1, got {every}")
     r = load_run(run_dir)
     out = Path(out) if out is not None else r.path / "paraview"
-    if out.exists() and any(out.iterdir()):
-        if not force:
-            raise OutputExistsError(f"{out} exists (pass --force to replace it)")
-        shutil.rmtree(out)
+    claim_output_dir(out, force, _MARKERS, "a ParaView export of eild-lmp")
+    clear_output_dir(out, force, _MARKERS)
     parts = r.particles.sort_values("id")
     n = len(parts)
     x0 = parts[["x_m", "y_m", "z_m"]].to_numpy(float)

@@ -9,24 +9,28 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import sys
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
 
-import matplotlib
 
-if "ipykernel" not in sys.modules:  # files only, no screen needed; notebooks keep their inline backend
-    matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize=None, **kwargs):
+    """A figure and its axes, made without pyplot.
+
+    A library must not choose the user's backend or fill pyplot's figure
+    registry: these figures belong to nobody but the caller, render with Agg
+    when saved, and show inline in a notebook like any other.
+    """
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
 def save(fig, path: str | Path, dpi: int = 130) -> Path:
-    """Write a figure (atomically) and close it."""
+    """Write a figure (atomically)."""
     from eild_lmp._io import atomic_write
 
     path = Path(path)
     atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, bbox_inches="tight", format=path.suffix.lstrip(".") or "png"))
-    plt.close(fig)
     return path
 
 
@@ -34,7 +38,7 @@ def magnitude_distribution(events: pd.DataFrame, summary: dict, ax=None):
     """Histogram of magnitudes, cumulative counts and the Aki b-value line."""
     fig = None
     if ax is None:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = subplots(figsize=(6, 4))
     m = events["magnitude"].to_numpy()
     bins = np.arange(np.floor(m.min() * 2) / 2, m.max() + 0.5, 0.25)
     ax.hist(m, bins=bins, color="0.75", edgecolor="0.4", label="events per bin")
@@ -57,7 +61,7 @@ def ae_map(events: pd.DataFrame, ax=None, title: str = ""):
     """Event locations on the beam face (x along the beam, z up) by load window."""
     fig = None
     if ax is None:
-        fig, ax = plt.subplots(figsize=(8, 3.5))
+        fig, ax = subplots(figsize=(8, 3.5))
     lf, pre = events["load_fraction"].to_numpy(), events["pre_peak"].to_numpy(bool)
     x, z = events["x_m"].to_numpy() * 1e3, events["z_m"].to_numpy() * 1e3
     groups = [

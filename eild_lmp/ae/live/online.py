@@ -15,7 +15,7 @@ in open events' neighbour lists and of the new breaks' candidates.
 
 With bond_style jcfpm the runner uses
 :class:`~eild_lmp.ae.live.online_plugin.PluginOnlineAE` instead, which takes the
-same decisions with :class:`BreakNeighbourhoods` but leaves the per-step
+same decisions with :class:`~eild_lmp.ae.live.neighbourhoods.BreakNeighbourhoods` but leaves the per-step
 energy sums to the plugin; this all-Python reporter serves bpm/rotational.
 
 Files written into ``RUN_DIR/ae/``: ``online_events.csv`` (the events, as
@@ -28,66 +28,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
-from eild_lmp.lammps.engine import AtomLookup, BondStates, Breaks, Engine
 from eild_lmp.ae.events import EventDetector, View
-from eild_lmp.ae.live.recorder import contact_points_now, displacement_margin
+from eild_lmp.ae.live.neighbourhoods import BreakNeighbourhoods
+from eild_lmp.lammps.engine import Engine
+from eild_lmp.lammps.reporter import Breaks, Reporter
+from eild_lmp.laws import BondStates
 
 
-class BreakNeighbourhoods:
-    """The bonds near each break, with their contact points at the break step.
-
-    Candidates are found on the initial contact points with a KD-tree,
-    widened by :func:`~eild_lmp.ae.live.recorder.displacement_margin`, and their
-    current contact points computed where both atoms are (local or ghost);
-    under MPI every rank ends with the same sorted, duplicate-free set.
-
-    Parameters
-    ----------
-    specimen
-        The bonded specimen.
-    lam
-        Spatial window factor lambda: candidates within ``lam (R1 + R2)`` [-].
-    """
-
-    def __init__(self, specimen, lam: float):
-        b = specimen.bonds
-        self.lam = float(lam)
-        self.radius_sum = b.r1 + b.r2
-        self.radii = specimen.packing.radii
-        self.id1, self.id2 = b.id1, b.id2
-        self.x0 = specimen.packing.positions
-        self.tree = cKDTree(b.contact_points(self.x0))
-        self.margin_max = 0.0  # the largest widening used so far [m]
-
-    def at_breaks(self, eng: Engine, breaks: Breaks):
-        """``(bond, contact point, candidate bonds, their contact points)`` of each break (collective).
-
-        All the step's breaks at once: one tree query, one contact-point pass and,
-        under MPI, one gather, whatever the number of breaks.
-        """
-        margin = displacement_margin(eng, self.x0)
-        self.margin_max = max(self.margin_max, margin)
-        bonds, points = breaks.bond_id, np.asarray(breaks.contact_point, float)
-        lists = self.tree.query_ball_point(points, self.lam * self.radius_sum[bonds] + margin)
-        sizes = np.fromiter((len(c) for c in lists), np.int64, len(bonds))
-        cand = np.concatenate([np.asarray(c, np.int64) for c in lists]) if sizes.sum() else np.empty(0, np.int64)
-        which = np.repeat(np.arange(len(bonds), dtype=np.int64), sizes)  # the break each row is for
-        cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, AtomLookup(eng))
-        which, cand, cp = which[ok], cand[ok], cp[ok]
-        if eng.size > 1:
-            which, cand, *xyz = eng.gather(which, cand, *(np.ascontiguousarray(cp[:, k]) for k in range(3)))
-            cp = np.column_stack(xyz)
-        # per break, sorted and without the ghost copies (first row kept): a rank-count-free order
-        _, first = np.unique(which * len(self.radius_sum) + cand, return_index=True)
-        which, cand, cp = which[first], cand[first], cp[first]
-        cuts = np.searchsorted(which, np.arange(len(bonds) + 1))
-        return [(int(bonds[k]), points[k], cand[cuts[k]:cuts[k + 1]], cp[cuts[k]:cuts[k + 1]])
-                for k in range(len(bonds))]
-
-
-class _LiveView(View):
+class LiveView(View):
     """What the detector sees at the current step of a running simulation."""
 
     def __init__(self, owner):
@@ -120,7 +69,7 @@ class _LiveView(View):
         return np.array([self.o.point[int(b)] for b in bonds])
 
 
-class OnlineDetector:
+class OnlineDetector(Reporter):
     """What both online reporters share: the settings, the break neighbourhoods, the
     detector's decisions state and the output. Parameters as :class:`OnlineAE`."""
 
@@ -204,7 +153,7 @@ class OnlineAE(OnlineDetector):
                  directory: Path | None = None):
         super().__init__(specimen, lam, cluster, vp, dt, log_base, directory)
         n = len(specimen.bonds)
-        self.view = _LiveView(self)
+        self.view = LiveView(self)
         self.e_now = np.zeros(n)
         self.e_last = np.full(n, np.nan)  # energy at the last probed step (frozen at a break)
         self.frozen = np.full(n, np.nan)
@@ -286,7 +235,7 @@ class OnlineAE(OnlineDetector):
         self.near.margin_max = state.pop("margin_max")
         for k, v in state.items():
             setattr(self, k, v)
-        self.view = _LiveView(self)
+        self.view = LiveView(self)
         self._reset_counts()  # derived from the open events: rebuilt at the next look
         self._dirty = True
 

@@ -10,7 +10,7 @@ events at the end of every step in C++ (see ``plugin/fix_jcfpm_ae.cpp``).
 Python is then busy only at the steps with breaks. The fix sums the same
 energies in the same order, so the events are the same to the last bit as
 those of :class:`~eild_lmp.ae.live.online.OnlineAE` and of the recorded analysis
-(``tests/test_ae_run.py`` compares them).
+(``tests/integration/test_ae_run.py`` compares them).
 
 The fix's entry points are plain C functions of the plugin library, called
 with :mod:`ctypes` on the LAMMPS instance's handle.
@@ -25,10 +25,11 @@ from pathlib import Path
 
 import numpy as np
 
-from eild_lmp.lammps.engine import Breaks, Engine
-from eild_lmp.errors import RunFailedError
 from eild_lmp.ae.events import magnitude
-from eild_lmp.ae.live.online import OnlineDetector, _LiveView
+from eild_lmp.ae.live.online import LiveView, OnlineDetector
+from eild_lmp.errors import RunFailedError
+from eild_lmp.lammps.engine import Engine
+from eild_lmp.lammps.reporter import Breaks
 
 FIX_ID = "eild_ae"
 
@@ -36,7 +37,7 @@ _INT_P = ctypes.POINTER(ctypes.c_int)
 _DBL_P = ctypes.POINTER(ctypes.c_double)
 
 
-class _DecisionView(_LiveView):
+class _DecisionView(LiveView):
     """The live view without energies: the plugin adds them (a join's reference included)."""
 
     def energies(self, step, bonds, at):
@@ -177,6 +178,7 @@ class PluginOnlineAE(OnlineDetector):
     """
 
     every = None  # called at every step with breaks, through the fix's trigger
+    break_trigger = True
 
     def __init__(self, specimen, lam: float, cluster: bool, vp: float, dt: float, log_base: str = "ln",
                  directory: Path | None = None):

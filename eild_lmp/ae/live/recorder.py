@@ -22,62 +22,21 @@ keeps what was flushed, and ``recording.json``.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
-from eild_lmp.lammps.engine import AtomLookup, BondStates, Breaks, Engine
+from eild_lmp.ae.live.neighbourhoods import BreakNeighbourhoods
+from eild_lmp.lammps.engine import Engine
+from eild_lmp.lammps.reporter import Breaks, Reporter
+from eild_lmp.laws import BondStates
 
 
 def _savez(path, **arrays) -> None:
     # an open file, not a name: numpy would append ".npz" to the temporary name
     with open(path, "wb") as fh:
         np.savez(fh, **arrays)
-
-
-def displacement_margin(eng: Engine, x0: np.ndarray) -> float:
-    """Room for motion since the start (collective): a contact point moves at most
-    the largest particle displacement, so twice it (both ends) bounds the shift [m]."""
-    nlocal, _ = eng.nall()
-    tag = eng.lmp.numpy.extract_atom("id", nelem=nlocal)
-    x = eng.lmp.numpy.extract_atom("x", nelem=nlocal, dim=3)
-    d = float(np.sqrt(np.max(np.sum((x - x0[tag - 1]) ** 2, axis=1)))) if nlocal else 0.0
-    if eng.size > 1:
-        from eild_lmp.lammps.runtime import mpi
-
-        d = eng.comm.allreduce(d, op=mpi().MAX)
-    return 2.0 * d + 1e-9
-
-
-def contact_points_now(eng: Engine, id1: np.ndarray, id2: np.ndarray, radii: np.ndarray, cand: np.ndarray,
-                       atoms: AtomLookup | None = None):
-    """Current contact points of bonds ``cand`` whose two atoms this rank holds (local or ghost).
-
-    Parameters
-    ----------
-    atoms
-        This step's :class:`AtomLookup`, when several calls share a step.
-
-    Returns
-    -------
-    cp : ndarray (n, 3)
-        Contact points [m] (garbage where not ``ok``).
-    ok : ndarray of bool
-        Both atoms present on this rank.
-    """
-    atoms = atoms if atoms is not None else AtomLookup(eng)
-    i1, ok1 = atoms.where(id1[cand] + 1)
-    i2, ok2 = atoms.where(id2[cand] + 1)
-    x1, x2 = atoms.x[i1], atoms.x[i2]
-    d = x2 - x1
-    dist = np.linalg.norm(d, axis=1)
-    r1, r2 = radii[id1[cand]], radii[id2[cand]]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cp = x1 + d * ((dist + r1 - r2) / (2 * dist))[:, None]
-    return cp, ok1 & ok2
 
 
 @dataclass(eq=False)
@@ -87,7 +46,7 @@ class _Group:
     bonds: set[int] = field(default_factory=set)
 
 
-class AERecorder:
+class AERecorder(Reporter):
     """Reporter recording break neighbourhoods and windowed strain energies.
 
     Parameters
@@ -106,12 +65,8 @@ class AERecorder:
         b = specimen.bonds
         self.lam = float(lambda_max)
         self.window = int(window_steps)
-        self.radius_sum = b.r1 + b.r2
-        self.radii = specimen.packing.radii
-        self.id1, self.id2 = b.id1, b.id2
-        self.x0 = specimen.packing.positions
-        self.tree = cKDTree(b.contact_points(self.x0))
-        self.margin_max = 0.0
+        self.near = BreakNeighbourhoods(specimen, lambda_max)
+        self.radius_sum = self.near.radius_sum
         self.groups: list[_Group] = []
         self.watched = np.empty(0, np.int64)
         self._is_watched = np.zeros(len(b), bool)
@@ -125,20 +80,17 @@ class AERecorder:
         self._chunks = 0
         self._last_set: np.ndarray | None = None
 
-    # ------------------------------------------------------------------ hooks
-    def _margin(self, eng: Engine) -> float:
-        return displacement_margin(eng, self.x0)
+    @property
+    def margin_max(self) -> float:
+        """The largest candidate widening used so far [m]."""
+        return self.near.margin_max
 
+    # ------------------------------------------------------------------ hooks
     def on_breaks(self, eng: Engine, step: int, breaks: Breaks) -> None:
-        margin = self._margin(eng)
-        self.margin_max = max(self.margin_max, margin)
-        atoms = AtomLookup(eng)
-        for bond, p in zip(breaks.bond_id, breaks.contact_point):
+        for bond, p, cand, cp in self.near.at_breaks(eng, breaks):
             r = self.lam * self.radius_sum[bond]
-            cand = np.asarray(self.tree.query_ball_point(p, r + margin), dtype=np.int64)
-            cp, ok = contact_points_now(eng, self.id1, self.id2, self.radii, cand, atoms)
-            cand, cp = cand[ok], cp[ok]
-            self._near.append(np.column_stack([np.full(len(cand), bond), cand, cp]))
+            if eng.rank == 0:  # every rank has every break's candidates
+                self._near.append(np.column_stack([np.full(len(cand), bond), cand, cp]))
             joined = [g for g in self.groups if g.close >= step and any(np.linalg.norm(q - p) < 1.01 * r + 1e-9
                                                                         for q in g.points)]
             merged = _Group(points=[p], close=step + self.window, bonds=set(cand.tolist()) | {int(bond)})
@@ -240,11 +192,10 @@ class AERecorder:
     def checkpoint(self, eng: Engine):
         """Flush the samples and return the state (rank 0: with every rank's nearby rows)."""
         self.flush(eng)
-        near = eng.comm.gather(self._near, root=0) if eng.size > 1 else [self._near]
         probed = eng.comm.allreduce(self.probed_steps) if eng.size > 1 else self.probed_steps
         if eng.rank != 0:
             return None
-        return {"groups": self.groups, "watched": self.watched, "near": [a for p in near for a in p],
+        return {"groups": self.groups, "watched": self.watched, "near": list(self._near),
                 "chunks": self._chunks, "samples_written": self.samples_written, "probed_steps": probed,
                 "margin_max": self.margin_max}
 
@@ -257,16 +208,13 @@ class AERecorder:
         self._chunks = state["chunks"]
         self.samples_written = state["samples_written"] if eng.rank == 0 else 0
         self.probed_steps = state["probed_steps"] if eng.rank == 0 else 0
-        self.margin_max = state["margin_max"]
+        self.near.margin_max = state["margin_max"]
 
     def gathered_nearby(self, eng: Engine):
-        """The nearby table of all ranks on rank 0, one row per (break, bond); None elsewhere."""
+        """The nearby table on rank 0, one row per (break, bond); None elsewhere."""
+        if eng.rank != 0:
+            return None
         near = np.vstack(self._near) if self._near else np.empty((0, 5))
-        if eng.size > 1:
-            parts = eng.comm.gather(near, root=0)
-            if eng.rank != 0:
-                return None
-            near = np.vstack(parts)
         _, first = np.unique(near[:, :2].astype(np.int64), axis=0, return_index=True)
         return near[np.sort(first)]
 

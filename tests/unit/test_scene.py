@@ -5,7 +5,7 @@ import pytest
 from eild_lmp.errors import InputError
 from eild_lmp.scene import load_scene, scene_from_dict
 
-from .conftest import INPUTS, SHARED
+from ..conftest import INPUTS, SHARED
 
 
 def test_small_scene_loads_with_defaults(small_scene):

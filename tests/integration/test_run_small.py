@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from .conftest import SMALL_SCENE, bin_path, run_cli
+from ..conftest import SMALL_SCENE, bin_path, run_cli
 
 LOAD_COLS = ["step", "time_s", "deflection_mm", "load_N", "broken_tensile", "broken_shear"]
 BOND_COLS = ["bond_id", "id1", "id2", "r1_m", "r2_m", "d0_m", "kn_N_m", "ks_N_m", "alpha", "area_m2",
@@ -81,6 +81,7 @@ def test_bpm_break_states(small_bpm_run):
     assert ((br["mode"] == "tensile") == tensile).all()
 
 
+@pytest.mark.mpi
 def test_bpm_one_and_two_ranks_agree(small_bpm_run, tmp_path):
     scene = tmp_path / "small_bpm.toml"
     scene.write_text((small_bpm_run / "scene.toml").read_text())
@@ -121,6 +122,7 @@ def test_bad_scene_exit_code_2(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.mpi
 def test_one_and_two_ranks_agree(small_run, tmp_path):
     run_cli("run", SMALL_SCENE, "--out", tmp_path / "np2", "--no-progress", ranks=2)
     one = json.loads((small_run / "summary.json").read_text())

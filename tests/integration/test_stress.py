@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from .conftest import run_cli, scene_variant
+from ..conftest import run_cli, scene_variant
 
 GAMMA_LIMIT = (1.125 + 1.875) / 1.875
 

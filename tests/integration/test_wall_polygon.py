@@ -22,8 +22,8 @@ EW, NUW, ES, NUS = 80e9, 0.45, 50e9, 0.3
 KN = 2 * EW * (2 * R) * ES * R / (EW * 2 * R + ES * R)
 
 
-def wall_force(centre, facets: bool) -> np.ndarray:
-    """Force of the sphere on the prism [N] after one force evaluation."""
+def wall_force(centre, facets: bool = False, extra: str = "") -> np.ndarray:
+    """Force of the sphere on the prism [N] after one force evaluation (``extra``: more fix keywords)."""
     centre = [float(c) for c in centre]
     lmp = rt.new_lammps(world=rt.mpi().COMM_SELF)
     try:
@@ -33,7 +33,7 @@ def wall_force(centre, facets: bool) -> np.ndarray:
                     f"create_atoms 1 single {centre[0]!r} {centre[1]!r} {centre[2]!r}",
                     f"set atom 1 diameter {2 * R!r} density 5000", "timestep 1e-8",
                     f"fix w all eild/wall/polygon 0.0 0.0 {RL!r} {NSEG} 0.0 {YLO!r} {YHI!r} {EW!r} {NUW!r} "
-                    f"{ES!r} {NUS!r} 0.5 static" + (" facets" if facets else ""),
+                    f"{ES!r} {NUS!r} 0.5 static" + (" facets" if facets else "") + extra,
                     "run 0"):
             lmp.command(cmd)
         return np.array([lmp.extract_fix("w", 0, 1, k) for k in range(3)])
@@ -81,37 +81,8 @@ def test_a_bearing_pad_pushes_straight_down_across_its_width():
     # a sphere off the pad's centre, under its flat face: the contact normal is vertical
     pad = 4e-3
     centre = [1.5e-3, 0.0, RL + R - DELTA]
-    lmp_force = _wall_force_with(centre, f" pad {pad!r}")
+    lmp_force = wall_force(centre, extra=f" pad {pad!r}")
     assert lmp_force[0] == pytest.approx(0.0, abs=1e-9 * KN * DELTA)
     assert lmp_force[2] == pytest.approx(-KN * DELTA, rel=1e-9)
     # the same sphere against the prism without a pad misses its vertex: no contact at all
-    assert np.allclose(_wall_force_with(centre, ""), 0.0)
-
-
-def test_the_python_geometry_places_a_pad_as_the_plugin_builds_it():
-    from eild_lmp.model.loading import polygon_clearance, polygon_vertices
-
-    v = polygon_vertices(0.0, 0.0, RL, NSEG, pad=4e-3)
-    assert len(v) == NSEG + 2
-    top = v[np.isclose(v[:, 1], RL)]
-    assert sorted(top[:, 0]) == pytest.approx([-2e-3, 2e-3])
-    # a sphere resting on the flat face just touches it
-    assert polygon_clearance(np.array([1.5e-3]), np.array([RL + R]), np.array([R]), v)[0] == pytest.approx(0.0, abs=1e-12)
-
-
-def _wall_force_with(centre, extra: str) -> np.ndarray:
-    centre = [float(c) for c in centre]
-    lmp = rt.new_lammps(world=rt.mpi().COMM_SELF)
-    try:
-        lmp.command(jcfpm_plugin.load_command())
-        for cmd in ("units si", "atom_style sphere", "boundary f f f",
-                    "region box block -0.05 0.05 -0.05 0.05 -0.05 0.05", "create_box 1 box",
-                    f"create_atoms 1 single {centre[0]!r} {centre[1]!r} {centre[2]!r}",
-                    f"set atom 1 diameter {2 * R!r} density 5000", "timestep 1e-8",
-                    f"fix w all eild/wall/polygon 0.0 0.0 {RL!r} {NSEG} 0.0 {YLO!r} {YHI!r} {EW!r} {NUW!r} "
-                    f"{ES!r} {NUS!r} 0.5 static" + extra,
-                    "run 0"):
-            lmp.command(cmd)
-        return np.array([lmp.extract_fix("w", 0, 1, k) for k in range(3)])
-    finally:
-        lmp.close()
+    assert np.allclose(wall_force(centre), 0.0)

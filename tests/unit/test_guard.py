@@ -6,23 +6,33 @@ import pytest
 from eild_lmp.lammps.reporters import StabilityGuard
 
 
+class _Plan:
+    def time_step_note(self):
+        return "dt/dt_crit = 2"
+
+
 class _Engine:
-    """Just what the guard reads: velocities, positions, the broken count."""
+    """Just what the guard reads: positions, velocities, the broken count."""
 
     size = 1
+    plan = _Plan()
 
     def __init__(self, n=10):
         self.n = n
         self.broken = 0.0
         self.reason = None
-        self.lmp = self
-        self.numpy = self
 
-    def nall(self):
-        return self.n, self.n
+    def tags_and_positions(self, ghosts=True):
+        return np.arange(1, self.n + 1), np.zeros((self.n, 3))
 
-    def extract_atom(self, name, nelem, dim):
-        return np.zeros((nelem, dim))
+    def velocities(self):
+        return np.zeros((self.n, 3))
+
+    def reduce_max(self, value):
+        return value
+
+    def reduce_all(self, flag):
+        return flag
 
     def variable(self, name):
         assert name == "broken"

@@ -8,7 +8,7 @@ import pytest
 
 from eild_lmp.ae.analysis import EVENT_COLUMNS, AEAnalysis
 
-from .conftest import run_cli
+from ..conftest import run_cli
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +61,7 @@ def test_an_analysis_with_other_options_is_not_replaced(analysed):
 
 @pytest.fixture(scope="module")
 def online_run(tmp_path_factory):
-    from .conftest import scene_variant
+    from ..conftest import scene_variant
 
     d = tmp_path_factory.mktemp("online")
     scene = scene_variant(d, {"ae": {"mode": "online"}}, "small_online")

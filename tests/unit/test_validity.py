@@ -1,4 +1,4 @@
-"""Validity of a three-point bending run: the pure criteria, Yade's paper-size run, the runner's summary."""
+"""Validity of a three-point bending run: the pure criteria, Yade's paper-size run, the scene's rules."""
 
 import json
 
@@ -9,7 +9,7 @@ import pytest
 from eild_lmp.model.loading import ThreePointBending, distance_to_loaders, loader_contact_lines
 from eild_lmp.run.validity import ValidityCriteria, flexural_validity, support_reaction_min_share
 
-from .conftest import SHARED, requires_shared, run_cli, scene_variant
+from ..conftest import SHARED, requires_shared
 
 GEOM = ThreePointBending(loader_radius=5e-3, support_x=(10e-3, 230e-3), support_z=(-5e-3, -5e-3), piston_x=120e-3,
                          piston_z=85e-3, y_lo=-4e-3, y_hi=44e-3, span=220e-3, height=80e-3, depth=40e-3)
@@ -91,65 +91,6 @@ def test_yade_paper_size_reference_is_invalid_for_the_reasons_findings_gives():
     assert v["loader_zone_break_fraction"] > 0.1
     assert v["midspan_break_fraction"] < 0.8
     assert len(v["reasons"]) == 3
-
-
-def test_the_runner_writes_and_prints_validity(small_run):
-    s = json.loads((small_run / "summary.json").read_text())
-    v = s["validity"]
-    assert set(v) >= {"midspan_break_fraction", "support_reaction_min_share", "loader_zone_break_fraction",
-                      "valid", "reasons"}
-    assert v["criteria"]["midspan_min_fraction"] == 0.8
-    from eild_lmp.run.runner import format_summary
-
-    assert "validity" in format_summary(s)
-
-
-def test_elastic_zone_bonds_never_break_and_their_would_be_breaks_are_counted(tmp_path):
-    # a wide zone (3 loader radii) on the small beam: the bonds around the piston and the supports
-    scene = scene_variant(tmp_path, {"loading": {"loader_contact": "elastic_zone", "elastic_zone_radii": 3.0}},
-                          "small_zone")
-    out = tmp_path / "run"
-    proc = run_cli("run", scene, "--out", out, "--no-progress")
-    assert "elastic zone" in proc.stdout
-    s = json.loads((out / "summary.json").read_text())
-    z = s["elastic_zone"]
-    assert z["n_bonds"] > 10 and z["radius_mm"] == pytest.approx(3 * s["plan"]["geometry"]["loader_radius"] * 1e3)
-    from eild_lmp.model.plan import make_plan, elastic_zone_bonds
-    from eild_lmp.scene import load_scene
-    from eild_lmp.model.specimen import build_specimen
-
-    sc = load_scene(out / "scene.toml")
-    sp = build_specimen(sc)
-    zone = elastic_zone_bonds(sp, make_plan(sc, sp))
-    assert len(zone) == z["n_bonds"]
-    breaks = pd.read_csv(out / "breaks.csv")
-    assert not np.isin(breaks["bond_id"], zone).any()
-    # the deck gives them strengths nothing reaches; bonds.csv keeps their true ones
-    coeffs = np.loadtxt(out / "deck" / "bond_coeffs.lmp", comments="#", usecols=range(2, 7))  # kn ks Fn_max Fs_max tan_phi
-    assert np.all(coeffs[zone, 2] == 1e30) and np.all(coeffs[np.setdiff1d(np.arange(len(coeffs)), zone), 2] < 1e6)
-    bonds = pd.read_csv(out / "bonds.csv")
-    assert bonds["fn_max_N"].max() < 1e6
-    would = pd.read_csv(out / "loader_zone.csv")
-    assert len(would) == z["n_would_break"] and np.isin(would["bond_id"], zone).all()
-    if len(would):  # each recorded exceedance really exceeds the bond's true strength
-        b = bonds.set_index("bond_id").loc[would["bond_id"]]
-        t = would["mode"].eq("tensile").to_numpy()
-        assert np.all(would["fn_N"].to_numpy()[t] > b["fn_max_N"].to_numpy()[t])
-
-
-def test_engaging_supports_move_and_add_their_travel_to_the_deflection(tmp_path):
-    scene = scene_variant(tmp_path, {"loading": {"loader_shape": "polygon", "support_engagement": True},
-                                     "solver": {"max_steps": 6000}, "ae": {"enabled": False}}, "small_engage")
-    out = tmp_path / "run"
-    run_cli("run", scene, "--out", out, "--no-progress")
-    load = pd.read_csv(out / "load.csv")
-    s = json.loads((out / "summary.json").read_text())
-    assert s["plan"]["engagement_velocity"] == pytest.approx(0.01)
-    piston = 0.03 * load["time_s"].to_numpy() * 1e3  # mm
-    travel = load["deflection_mm"].to_numpy() - piston
-    # the supports start unloaded, so they first move up towards the beam (at most 0.01 m/s)
-    assert travel[-1] > 0 and np.all(np.diff(travel) <= 0.01 * 10 * s["dt_s"] * 1e3 * 1.000001)
-    assert "engage w_pist 0.01" in (out / "deck" / "setup.lmp").read_text()
 
 
 def test_engagement_and_pads_need_polygon_loaders(scene_dict):

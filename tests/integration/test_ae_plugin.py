@@ -6,7 +6,7 @@ import pytest
 from eild_lmp.lammps import plugin as jcfpm_plugin
 from eild_lmp.errors import RunFailedError
 
-from .conftest import SMALL_SCENE
+from ..conftest import SMALL_SCENE
 
 pytestmark = pytest.mark.skipif(not jcfpm_plugin.available(), reason="jcfpm plugin not built")
 

@@ -2,7 +2,7 @@ from pathlib import Path
 
 from eild_lmp.scene_doc import render
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_scene_reference_is_current():

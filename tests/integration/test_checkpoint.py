@@ -10,7 +10,7 @@ import time
 
 import pytest
 
-from .conftest import SMALL_SCENE, bin_path, run_cli, scene_variant
+from ..conftest import SMALL_SCENE, bin_path, run_cli, scene_variant
 
 EVERY = 1000
 KILL_AFTER = 6000  # steps: the small scene peaks near 9000 and stops near 16000
@@ -47,7 +47,8 @@ def _run_and_kill(scene, out, kill_after=KILL_AFTER, timeout=120.0, ranks=1):
 
 
 @pytest.mark.parametrize("law,ae_mode,ranks", [("jcfpm", "record", 1), ("bpm_rotational", "record", 1),
-                                               ("jcfpm", "online", 1), ("jcfpm", "online", 2)])
+                                               ("jcfpm", "online", 1),
+                                               pytest.param("jcfpm", "online", 2, marks=pytest.mark.mpi)])
 def test_killed_run_resumes_to_identical_outputs(tmp_path, law, ae_mode, ranks):
     if law == "jcfpm":
         from eild_lmp.lammps import plugin as jcfpm_plugin

@@ -12,7 +12,7 @@ from eild_lmp.image.grains import grain_geometry
 from eild_lmp.image.weibull import fit_weibull, weibull_shape_mle
 from eild_lmp.errors import InputError
 
-from .conftest import run_cli
+from ..conftest import run_cli
 
 
 def _tight(f, x0, args=(), disp=0):
@@ -111,6 +111,11 @@ def test_gravel_photograph_end_to_end(tmp_path):
     for f in ("grains.csv", "edges.csv", "overlay.png", "histogram.png"):
         assert (out / f).stat().st_size > 0
     assert len(r["edge_lengths_um"]) == r["n_edges"]
+    # the output is kept unless asked, and --force replaces it (it is an EILD directory)
+    again = ("eild", img, "--pixel-size-um", "10", "--out", out, "--bootstrap", "10")
+    assert run_cli(*again, check=False).returncode == 2
+    run_cli(*again, "--force")
+    assert json.loads((out / "eild.json").read_text())["n_grains"] == r["n_grains"]
 
 
 def test_bad_images_exit_2(tmp_path):

@@ -17,7 +17,7 @@ import pytest
 
 from eild_lmp.lammps import plugin as jcfpm_plugin
 
-from .conftest import INPUTS, SHARED, requires_shared, run_cli
+from ..conftest import INPUTS, SHARED, requires_shared, run_cli
 
 pytestmark = [requires_shared(),
               pytest.mark.skipif(not jcfpm_plugin.available(), reason="polygon loaders need the plugin")]

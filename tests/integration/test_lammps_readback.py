@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from eild_lmp.lammps import runtime as rt
-from eild_lmp.model.plan import make_plan
 from eild_lmp.run.runner import write_deck_dir
 from eild_lmp.model.specimen import build_specimen
 

@@ -6,7 +6,7 @@ import pytest
 
 from eild_lmp.ae.replay import match_events, read_yade_moments, replay
 
-from .conftest import SHARED
+from ..conftest import SHARED
 
 SCENES = sorted(p.parent for p in (SHARED / "replay").glob("*/replay.npz")) if SHARED.is_dir() else []
 
@@ -35,7 +35,7 @@ def test_natural_order_differs_only_in_small_events():
 def test_cli_writes_events_and_report(tmp_path):
     if not SCENES:
         pytest.skip("no shared replay scenes")
-    from .conftest import run_cli
+    from ..conftest import run_cli
 
     out = tmp_path / "events.csv"
     proc = run_cli("ae-replay", SCENES[0], "--order", "yade", "--out", out)

@@ -11,7 +11,7 @@ import tomli_w
 
 from eild_lmp import cli
 
-from .conftest import SMALL_SCENE
+from ..conftest import SMALL_SCENE
 
 BASE = tomllib.loads(SMALL_SCENE.read_text())
 
@@ -174,13 +174,13 @@ def test_existing_output_is_never_overwritten(tmp_path, capsys, existing_run):
     (["run", SMALL_SCENE, "--out", "{tmp}/o", "--checkpoint-every", "-5"], "checkpoint-every"),
     (["resume", "{tmp}"], "no checkpoint"),
     (["ae", "{tmp}"], "no summary.json"),
-    (["ae", "{tmp}", "--lambda", "-1"], "--lambda must be > 0"),
+    (["ae", "{tmp}", "--lambda", "-1"], "lam (--lambda) must be > 0"),
     (["paraview", "{tmp}"], "not a run directory"),
     (["report", "{tmp}"], "not a study directory"),
     (["eild", "{tmp}/none.png", "--pixel-size-um", "1", "--out", "{tmp}/e"], "not found"),
-    (["eild", "{img}", "--pixel-size-um", "0", "--out", "{tmp}/e"], "--pixel-size-um must be > 0"),
+    (["eild", "{img}", "--pixel-size-um", "0", "--out", "{tmp}/e"], "pixel_size_um (--pixel-size-um) must be > 0"),
     (["eild", "{img}", "--pixel-size-um", "1", "--threshold", "1.5", "--out", "{tmp}/e"], "--threshold"),
-    (["eild", "{img}", "--pixel-size-um", "1", "--s", "-0.2", "--out", "{tmp}/e"], "--s (interaction factor"),
+    (["eild", "{img}", "--pixel-size-um", "1", "--s", "-0.2", "--out", "{tmp}/e"], "s (--s, the interaction factor"),
     (["weibull", "{tmp}/none.txt"], "cannot read"),
     (["plot-heterogeneity", "--shapes", "2,-1", "--out", "{tmp}/h"], "--shapes"),
     (["study", SMALL_SCENE.parent / "paper_study.toml", "--out", "{tmp}/s", "--scale", "2"], "--scale"),

@@ -8,7 +8,7 @@ from eild_lmp import _plugin_sources
 from eild_lmp.lammps import plugin as jcfpm_plugin
 from eild_lmp.errors import PluginUnavailableError
 
-from .conftest import run_cli
+from ..conftest import run_cli
 
 
 def test_fingerprint_follows_the_sources(tmp_path):

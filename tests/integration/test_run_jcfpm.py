@@ -9,7 +9,7 @@ import pytest
 from eild_lmp.lammps import plugin as jcfpm_plugin
 from eild_lmp.lammps import runtime as rt
 
-from .conftest import SMALL_SCENE, run_cli
+from ..conftest import SMALL_SCENE, run_cli
 
 pytestmark = pytest.mark.skipif(not jcfpm_plugin.available(), reason="jcfpm plugin not built")
 
@@ -50,6 +50,7 @@ def test_bit_identical_on_one_rank(small_run, tmp_path):
         assert (tmp_path / "again" / f).read_bytes() == (small_run / f).read_bytes(), f
 
 
+@pytest.mark.mpi
 def test_two_ranks_agree(small_run, tmp_path):
     run_cli("run", SMALL_SCENE, "--out", tmp_path / "np2", "--no-progress", ranks=2)
     one = json.loads((small_run / "summary.json").read_text())

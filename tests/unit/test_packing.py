@@ -13,7 +13,7 @@ from eild_lmp.model.packing import (
     yade_like_packing,
 )
 
-from .conftest import INPUTS, SHARED, requires_shared
+from ..conftest import INPUTS, SHARED, requires_shared
 
 BOX = np.array([40e-3, 20e-3, 20e-3])
 RMIN, RMAX = 1.125e-3, 1.875e-3

@@ -1,0 +1,85 @@
+"""The pure parts of a run: the plan made from a scene, the break-mode rule, checkpoint refusal, lookups."""
+
+import json
+import pickle
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from eild_lmp._arrays import PairIndex, sorted_lookup
+from eild_lmp.errors import InputError
+from eild_lmp.run.summary import break_modes
+
+
+def test_the_plan_follows_the_scene(small_scene):
+    from eild_lmp.model.plan import make_plan
+    from eild_lmp.model.specimen import build_specimen
+
+    sp = build_specimen(small_scene)
+    plan = make_plan(small_scene, sp)
+    sol = small_scene.solver
+    assert plan.dt == (sol.dt_s if sol.dt_s is not None else sol.timestep_fraction * sp.dt_critical)
+    assert plan.dt_critical == sp.dt_critical
+    assert plan.law.name == small_scene.solver.bond_law == plan.bond_law
+    assert plan.piston_velocity == small_scene.loading.piston_velocity_m_s
+    assert plan.max_steps > plan.post_steps > 0 and plan.record_every == small_scene.solver.record_every
+    assert plan.sphere_ks_over_kn == small_scene.material.ks_over_kn
+    assert "dt/dt_crit = " in plan.time_step_note() and "[solver] dt_s" in plan.time_step_note()
+    # the plan is what deck_info.json and summary.json record
+    assert json.loads(json.dumps(plan.to_dict()))["geometry"]["span"] == pytest.approx(plan.geometry.span)
+
+
+def test_a_break_is_tensile_when_its_tensile_term_dominates():
+    fn = np.array([9.0, 1.0, np.nan, 5.0])
+    fs = np.array([1.0, 9.0, np.nan, 5.0])
+    got = break_modes(fn, fs, np.full(4, 10.0), np.full(4, 10.0))
+    assert got.tolist() == ["tensile", "shear", "unknown", "tensile"]  # a tie is tensile
+    # the law's own word wins where it gave one
+    got = break_modes(fn, fs, np.full(4, 10.0), np.full(4, 10.0), law_mode=np.array([2, 0, 1, 0]))
+    assert got.tolist() == ["shear", "shear", "tensile", "tensile"]
+
+
+def test_a_checkpoint_of_another_version_is_refused(tmp_path):
+    from eild_lmp import __version__
+    from eild_lmp.lammps.checkpoint import FORMAT, read_checkpoint
+
+    d = tmp_path / "checkpoint"
+    with pytest.raises(InputError, match="has no checkpoint"):
+        read_checkpoint(d)
+    d.mkdir()
+    (d / "latest.json").write_text(json.dumps({"step": 1000, "restart": "restart.1000.lmp",
+                                               "state": "state.1000.pkl"}))
+    with pytest.raises(InputError, match="missing"):
+        read_checkpoint(d)
+    (d / "restart.1000.lmp").write_bytes(b"x")
+    state = {"format": FORMAT, "eild_lmp_version": "0.0.1", "step": 1000, "states": {}, "n_ranks": 1}
+    (d / "state.1000.pkl").write_bytes(pickle.dumps(state))
+    with pytest.raises(InputError, match=r"written by eild-lmp 0\.0\.1.*resume it with that version"):
+        read_checkpoint(d)
+    state["eild_lmp_version"] = __version__
+    (d / "state.1000.pkl").write_bytes(pickle.dumps(state))
+    assert read_checkpoint(d).step == 1000
+    del state["format"]
+    (d / "state.1000.pkl").write_bytes(pickle.dumps(state))
+    with pytest.raises(InputError, match="format 1"):
+        read_checkpoint(d)
+
+
+def test_pairs_are_found_in_either_order_and_strangers_are_not():
+    idx = PairIndex(np.array([0, 0, 2]), np.array([1, 3, 3]), 4)
+    assert idx.find(np.array([1, 3, 3, 1]), np.array([0, 2, 0, 2])).tolist() == [0, 2, 1, -1]
+    pos, found = sorted_lookup(np.array([2, 5, 9]), np.array([5, 10, 0]))
+    assert pos.tolist()[0] == 1 and found.tolist() == [True, False, False]
+    assert sorted_lookup(np.array([], int), np.array([1]))[1].tolist() == [False]
+
+
+def test_the_model_and_the_analysis_load_without_lammps_or_mpi():
+    code = ("import sys\n"
+            "import eild_lmp.model.specimen, eild_lmp.model.plan, eild_lmp.laws, eild_lmp.image\n"
+            "import eild_lmp.ae.events, eild_lmp.ae.stats, eild_lmp.ae.analysis, eild_lmp.run.summary\n"
+            "import eild_lmp.run.validity, eild_lmp.study.claims, eild_lmp.study.metrics\n"
+            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('lammps', 'mpi4py'))\n"
+            "assert not bad, bad\n")
+    subprocess.run([sys.executable, "-c", code], check=True)
