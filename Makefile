@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 BIN = $(VENV)/bin
 
-.PHONY: setup demo test test-unit test-all clean
+.PHONY: setup demo test test-unit test-all docs clean
 
 # the jcfpm plugin is compiled at install: reinstall when its sources change
 $(BIN)/.installed: pyproject.toml setup.py $(wildcard eild_lmp/lammps/plugin_src/*.cpp eild_lmp/lammps/plugin_src/*.h)
@@ -30,5 +30,9 @@ test-unit: setup
 test-all: setup
 	$(BIN)/python -m pytest -q -m "slow or not slow"
 
+# the documentation site into site/ (warnings are errors)
+docs: setup
+	$(BIN)/mkdocs build --strict
+
 clean:
-	rm -rf $(VENV) runs .pytest_cache
+	rm -rf $(VENV) runs site .pytest_cache

@@ -10,11 +10,11 @@ missing; runs need it.
 """
 
 import importlib.util
-import json
 from pathlib import Path
 
 from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
+from setuptools.command.build_py import build_py
 
 HERE = Path(__file__).resolve().parent
 
@@ -24,7 +24,19 @@ recipe = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(recipe)
 
 SOURCES = [str(p.relative_to(HERE)) for p in recipe.sources()]
-STATUS = recipe.STATUS_FILE
+
+
+class BuildWithExamples(build_py):
+    """Package the example scenes: inputs/*.toml (one source of truth) -> eild_lmp/examples/ in the wheel."""
+
+    def run(self):
+        super().run()
+        if self.editable_mode:  # an editable install reads the checkout's inputs/ directly
+            return
+        dest = Path(self.build_lib) / "eild_lmp" / "examples"
+        dest.mkdir(parents=True, exist_ok=True)
+        for p in sorted((HERE / "inputs").glob("*.toml")):
+            self.copy_file(str(p), str(dest / p.name))
 
 
 class OptionalBuild(build_ext):
@@ -37,11 +49,20 @@ class OptionalBuild(build_ext):
                 ext.include_dirs += includes
                 ext.library_dirs += libdirs
             super().run()
-            STATUS.write_text(json.dumps({"built": True, "sources": recipe.fingerprint()}))
+            self._record(recipe.build_record(True))
         except Exception as err:  # no compiler, no headers: the package still installs
             msg = f"{type(err).__name__}: {err}"
             self.warn(f"eild-lmp: the LAMMPS plugin was not built ({msg}); `eild-lmp plugin --build` builds it")
-            STATUS.write_text(json.dumps({"built": False, "reason": msg}))
+            self._record(recipe.build_record(False, msg))
+
+    def _record(self, text: str) -> None:
+        # beside the library that was built (build/lib... for a wheel, the source tree for an
+        # editable install): the record must travel with the library, and build_py has already
+        # copied the package data by now
+        for ext in self.extensions:
+            out = Path(self.get_ext_fullpath(ext.name)).parent / recipe.RECORD_NAME
+            out.parent.mkdir(parents=True, exist_ok=True)
+            out.write_text(text)
 
 
 setup(
@@ -56,5 +77,5 @@ setup(
             optional=True,
         )
     ],
-    cmdclass={"build_ext": OptionalBuild},
+    cmdclass={"build_ext": OptionalBuild, "build_py": BuildWithExamples},
 )

@@ -1,10 +1,16 @@
 """eild-lmp: heterogeneous bonded-particle fracture tests on LAMMPS, with simulated acoustic emission.
 
-The data flow is one way: scene -> specimen -> deck -> run -> dumps -> analysis -> figures.
+The data flow is one way: scene -> specimen -> deck -> run -> run directory -> analysis -> report.
 
->>> from eild_lmp import load_scene, build_specimen
->>> scene = load_scene("inputs/three_point_bending_small.toml")   # doctest: +SKIP
->>> specimen = build_specimen(scene)                               # doctest: +SKIP
+>>> import eild_lmp
+>>> eild_lmp.write_example("three_point_bending_small", "small.toml")   # doctest: +SKIP
+>>> scene = eild_lmp.Scene.from_file("small.toml")                      # doctest: +SKIP
+>>> result = eild_lmp.run_scene(scene.with_updates({"heterogeneity": {"weibull_shape": 6}}),
+...                             "runs/k6")                              # doctest: +SKIP
+>>> result.summary["peak_load_N"], result.events.magnitude.max()         # doctest: +SKIP
+>>> study = eild_lmp.Study("paper_study.toml", scale=0.25)              # doctest: +SKIP
+
+``run_scene``, ``load_run``, ``Study`` and ``run_study`` load LAMMPS and MPI only when first used.
 """
 
 __version__ = "0.1.0"
@@ -21,6 +27,21 @@ if any(int(_os.environ.get(k, "1") or 1) > 1 for k in ("PMI_SIZE", "OMPI_COMM_WO
 from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError  # noqa: E402
 from eild_lmp.scene import Scene, load_scene, scene_from_dict  # noqa: E402
 from eild_lmp.model.specimen import Specimen, build_specimen  # noqa: E402
+from eild_lmp.examples import list_examples, write_example  # noqa: E402
+
+_LAZY = {"run_scene": ("eild_lmp.run.api", "run_scene"), "load_run": ("eild_lmp.run.results", "load_run"),
+         "RunResults": ("eild_lmp.run.results", "RunResults"), "resume_run": ("eild_lmp.run.runner", "resume_run"),
+         "Study": ("eild_lmp.study.cases", "Study"), "run_study": ("eild_lmp.study.cases", "run_study")}
+
+
+def __getattr__(name: str):
+    # the running parts import lammps and mpi4py: only when asked for
+    if name in _LAZY:
+        import importlib
+
+        mod, attr = _LAZY[name]
+        return getattr(importlib.import_module(mod), attr)
+    raise AttributeError(f"module 'eild_lmp' has no attribute {name!r}")
 
 __all__ = [
     "__version__",
@@ -33,4 +54,7 @@ __all__ = [
     "scene_from_dict",
     "Specimen",
     "build_specimen",
+    "list_examples",
+    "write_example",
+    *_LAZY,
 ]

@@ -5,13 +5,15 @@ environment, where the package itself cannot be imported. ``eild-lmp plugin
 --build`` and the loader (:mod:`eild_lmp.lammps.plugin`) use the same names,
 so the plugin is built one way.
 
-The build records the fingerprint next to the compiled library; a library
-whose recorded fingerprint differs from the sources beside it is stale
-(sources edited or updated since the build), and loading it would run an
-older bond law.
+Every build writes a record (:data:`RECORD_NAME`: built or not, why, the
+sources' fingerprint) next to the compiled library, so the record travels with
+the library into a wheel. A library whose recorded fingerprint differs from the
+sources beside the package is stale (sources edited or updated since the
+build), and loading it would run an older bond law.
 """
 
 import hashlib
+import json
 import importlib.metadata
 import importlib.util
 from pathlib import Path
@@ -25,8 +27,8 @@ LAMMPS_VERSION = "22 Jul 2025"
 #: preprocessor definitions and flags of the plugin build
 DEFINES = [("LAMMPS_SMALLBIG", None), ("LAMMPS_VERSION", f'"{LAMMPS_VERSION}"')]
 CXXFLAGS = ["-std=c++17", "-O3", "-Wall"]
-#: where the build writes its record (built or not, why, fingerprint)
-STATUS_FILE = PACKAGE_DIR / "_jcfpm_build.json"
+#: the build record's file name, written in the directory of the compiled library
+RECORD_NAME = "_jcfpm_build.json"
 
 
 def sources(directory: Path = PLUGIN_DIR) -> list[Path]:
@@ -43,6 +45,14 @@ def fingerprint(directory: Path = PLUGIN_DIR) -> str:
         h.update(p.read_bytes())
         h.update(b"\0")
     return h.hexdigest()
+
+
+def build_record(built: bool, reason: str | None = None) -> str:
+    """The JSON text of a build record: whether it built, why not, and the fingerprint of the sources."""
+    rec = {"built": built, "sources": fingerprint(), "lammps_version": LAMMPS_VERSION}
+    if reason:
+        rec["reason"] = reason
+    return json.dumps(rec)
 
 
 def mpich_file(name: str) -> Path | None:

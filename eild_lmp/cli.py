@@ -43,7 +43,7 @@ def _cmd_run(args) -> int:
     from eild_lmp.scene import load_scene
 
     scene = load_scene(args.scene)
-    summary = run_scene(scene, args.out, force=args.force, progress=not args.no_progress,
+    summary = run_scene(scene, args.out, force=args.force, progress=args.progress,
                         checkpoint_every=args.checkpoint_every)
     _finish_run(summary, args.out, f"run directory {args.out}")
     return 0
@@ -52,7 +52,7 @@ def _cmd_run(args) -> int:
 def _cmd_resume(args) -> int:
     from eild_lmp.run.runner import resume_run
 
-    summary = resume_run(args.run_dir, progress=not args.no_progress, checkpoint_every=args.checkpoint_every)
+    summary = resume_run(args.run_dir, progress=args.progress, checkpoint_every=args.checkpoint_every)
     _finish_run(summary, args.run_dir,
                 f"resumed from step {summary.get('resumed_from_step')}; run directory {args.run_dir}")
     return 0
@@ -63,7 +63,7 @@ def _cmd_study(args) -> int:
     from eild_lmp.study.cases import Study, run_study
 
     study = Study(args.study_file, scale=args.scale, replicates=args.replicates, ranks_per_case=args.ranks_per_case)
-    res = run_study(study, args.out, progress=not args.no_progress, retry_failed=args.retry_failed,
+    res = run_study(study, args.out, progress=args.progress, retry_failed=args.retry_failed,
                     report=not args.no_report)
     if rt.rank() == 0:
         for key, st in res["cases"].items():
@@ -191,19 +191,73 @@ def _cmd_plot_heterogeneity(args) -> int:
     return 0
 
 
+def _cmd_plan(args) -> int:
+    from eild_lmp.model.resources import check_resources, estimate_resources, machine_memory_mb
+    from eild_lmp.scene import load_scene
+
+    scene = load_scene(args.scene)
+    if args.ranks < 1:
+        raise InputError(f"--ranks must be >= 1, got {args.ranks}")
+    print(f"{scene.name}: estimate before building (conservative; see eild_lmp.model.resources)")
+    print(estimate_resources(scene, args.ranks).format())
+    print(f"  this machine  {machine_memory_mb() / 1024:.3g} GiB of memory")
+    check_resources(scene, args.ranks, source=args.scene)
+    return 0
+
+
+def _cmd_example(args) -> int:
+    from eild_lmp.examples import list_examples, write_example
+
+    if args.name is None:
+        for e in list_examples():
+            print(f"  {e['name']:<28s} {e['kind']:<6s} {e['description']}")
+        return 0
+    if args.out is None:
+        raise InputError("--out FILE.toml is needed to write an example")
+    for p in write_example(args.name, args.out, force=args.force):
+        print(p)
+    return 0
+
+
+def _progress_options(q) -> None:
+    g = q.add_mutually_exclusive_group()
+    g.add_argument("--progress", dest="progress", action="store_const", const=True, default=None,
+                   help="show the progress bar even when stderr is not a terminal")
+    g.add_argument("--no-progress", dest="progress", action="store_const", const=False,
+                   help="no progress bar (default: a bar in a terminal only, as the scene's [output] progress says)")
+
+
+def _setup_logging(verbosity: int) -> None:
+    """The library logs through ``logging`` (``eild_lmp.*``); the command line shows it on stderr."""
+    import logging
+
+    level = {-1: logging.WARNING, 0: logging.INFO}.get(verbosity, logging.DEBUG)
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s" if verbosity <= 0 else "%(levelname)s %(name)s: %(message)s"))
+    root = logging.getLogger("eild_lmp")
+    root.handlers[:] = [handler]
+    root.setLevel(level)
+    root.propagate = False
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="eild-lmp",
         description="Heterogeneous bonded-particle fracture tests on LAMMPS with simulated acoustic emission.",
     )
     p.add_argument("--version", action="version", version=f"eild-lmp {__version__}")
+    vq = p.add_mutually_exclusive_group()
+    vq.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=1, default=0,
+                    help="also debug messages of the library")
+    vq.add_argument("-q", "--quiet", dest="verbosity", action="store_const", const=-1,
+                    help="warnings and errors only")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     r = sub.add_parser("run", help="build the specimen, write the deck and run it")
     r.add_argument("scene", help="scene file (TOML)")
     r.add_argument("--out", required=True, help="run directory to create")
     r.add_argument("--force", action="store_true", help="replace an existing run directory")
-    r.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _progress_options(r)
     r.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
                    help="write a restartable checkpoint every N steps (see `eild-lmp resume`)")
     r.set_defaults(func=_cmd_run)
@@ -212,7 +266,7 @@ def build_parser() -> argparse.ArgumentParser:
     rs.add_argument("run_dir", help="run directory with checkpoint/")
     rs.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
                     help="keep writing checkpoints every N steps")
-    rs.add_argument("--no-progress", action="store_true", help="no progress bar")
+    _progress_options(rs)
     rs.set_defaults(func=_cmd_resume)
 
     st = sub.add_parser("study", help="the paper's shape-parameter study: run every case, then the report")
@@ -226,7 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="MPI ranks of each case; under mpirun -np N, N/K cases run at once (default: the study file's)")
     st.add_argument("--retry-failed", action="store_true", help="run again the cases that failed earlier")
     st.add_argument("--no-report", action="store_true", help="run the cases only")
-    st.add_argument("--no-progress", action="store_true", help="no progress bars")
+    _progress_options(st)
     st.set_defaults(func=_cmd_study)
 
     rep = sub.add_parser("report", help="(re)write the report and figures of a study directory")
@@ -300,6 +354,19 @@ def build_parser() -> argparse.ArgumentParser:
     pl.add_argument("--build", action="store_true", help="compile it now (g++ or $CXX, against the lammps wheel)")
     pl.set_defaults(func=_cmd_plugin)
 
+    pn = sub.add_parser("plan", help="estimate spheres, bonds, memory and run time of a scene, without running it")
+    pn.add_argument("scene", help="scene file (TOML)")
+    pn.add_argument("--ranks", type=int, default=1, help="MPI ranks of the run (default 1)")
+    pn.set_defaults(func=_cmd_plan)
+
+    ex = sub.add_parser("example", help="list the shipped example scenes and studies, or write one",
+                        epilog="example:  eild-lmp example three_point_bending_small --out small.toml")
+    ex.add_argument("name", nargs="?", default=None, help="example to write (none: list them)")
+    ex.add_argument("--out", default=None, metavar="FILE.toml",
+                    help="file to write; the files it reads (base scene, claims) go beside it")
+    ex.add_argument("--force", action="store_true", help="replace existing files")
+    ex.set_defaults(func=_cmd_example)
+
     h = sub.add_parser("plot-heterogeneity",
                        help="figures 3 and 4 of the paper: alpha_w densities and bond tensile strengths")
     h.add_argument("--scene", default=None, help="scene whose specimen and material to use (default: the small scene)")
@@ -307,7 +374,29 @@ def build_parser() -> argparse.ArgumentParser:
     h.add_argument("--out", required=True, help="output directory")
     h.add_argument("--force", action="store_true", help="replace existing figures")
     h.set_defaults(func=_cmd_plot_heterogeneity)
+    for name, example in _EXAMPLES.items():
+        if not sub.choices[name].epilog:
+            sub.choices[name].epilog = f"example:  {example}"
     return p
+
+
+#: the last line of each subcommand's --help
+_EXAMPLES = {
+    "run": "eild-lmp run small.toml --out runs/small   (small.toml: `eild-lmp example three_point_bending_small "
+           "--out small.toml`)",
+    "resume": "eild-lmp resume runs/paper --checkpoint-every 20000",
+    "study": "mpirun -np 2 eild-lmp study study.toml --out runs/study --replicates 3",
+    "report": "eild-lmp report runs/study",
+    "paraview": "eild-lmp paraview runs/study/cases/rep00/shape_4",
+    "deck": "eild-lmp deck small.toml --out decks/small",
+    "ae": "eild-lmp ae runs/small --lambda 1.5 --no-cluster --suffix l15",
+    "ae-replay": "eild-lmp ae-replay yade_replay/ --out events.csv",
+    "eild": "eild-lmp eild cl_image.png --pixel-size-um 2.5 --out eild/",
+    "weibull": "eild-lmp weibull lengths.txt --column 1 --skip 1",
+    "plugin": "eild-lmp plugin --build",
+    "plan": "eild-lmp plan paper.toml --ranks 2",
+    "plot-heterogeneity": "eild-lmp plot-heterogeneity --shapes 2,4,inf --out figs/",
+}
 
 
 def _say_error(text: str) -> None:
@@ -324,19 +413,20 @@ def _cmd_plugin(args) -> int:
 
     if args.build:
         path = jcfpm_plugin.build()
-        print(f"built {path}")
+        print(f"built {path} (the per-user cache; it is used while it matches the sources)")
         return 0
-    try:
-        print(f"jcfpm plugin: {jcfpm_plugin.plugin_path()} (current)")
+    st = jcfpm_plugin.status()
+    if st["path"] is not None:
+        print(f"jcfpm plugin: {st['path']} ({st['where']}, current)")
         return 0
-    except EildError as err:
-        print(f"jcfpm plugin unavailable: {err}")
-        return 1
+    print(f"jcfpm plugin unavailable: {st['reason']}")
+    return 1
 
 
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    _setup_logging(args.verbosity)
     try:
         return args.func(args)
     except InputError as err:

@@ -374,6 +374,11 @@ class Scene(BaseModel):
             )
         return self
 
+    @classmethod
+    def from_file(cls, path: str | Path) -> "Scene":
+        """Read and validate a scene file (:func:`load_scene`)."""
+        return load_scene(path)
+
     # ------------------------------------------------------------------ output
     def to_toml_dict(self) -> dict[str, Any]:
         """Plain data for writing the resolved scene back as TOML."""

@@ -116,7 +116,11 @@ class BpmBreakState(Reporter):
 
 
 class Progress(Reporter):
-    """A tqdm bar on rank 0: steps, deflection, load, broken bonds, ETA."""
+    """A tqdm bar on rank 0: steps, deflection, load, broken bonds, ETA.
+
+    Its total is the step of maximum deflection (the stop rule cannot be foreseen); at the end
+    it is re-totalled on the last step, so a finished run's bar reads 100 %.
+    """
 
     def __init__(self, every: int, total: int, enabled: bool = True, min_interval: float = 0.5):
         self.every = every
@@ -130,7 +134,7 @@ class Progress(Reporter):
 
     def start(self, eng: Engine) -> None:
         if self.enabled and eng.rank == 0:
-            from tqdm import tqdm
+            from tqdm.auto import tqdm  # a widget in a notebook, text in a terminal
 
             self._bar = tqdm(total=self.total, unit="step", dynamic_ncols=True, smoothing=0.05)
 
@@ -162,7 +166,11 @@ class Progress(Reporter):
 
     def finish(self, eng: Engine) -> None:
         if self._bar is not None:
-            self._bar.update(max(0, min(self.total, eng.current_step()) - self._done))
+            # the total was the step of maximum deflection; a run the stop rule (or the guard) ended
+            # earlier is done too: re-total on the last step so the bar ends at 100 %
+            last = eng.current_step()
+            self._bar.total = max(last, 1)
+            self._bar.update(max(0, last - self._done))
             self._bar.close()
 
 

@@ -6,6 +6,11 @@ plain Python process. :func:`load_lammps` preloads that library with
 ``RTLD_GLOBAL`` (found through the wheel's own file list) before importing
 mpi4py and lammps. Under ``mpirun -np N`` every rank then runs LAMMPS on
 ``MPI.COMM_WORLD``.
+
+On a cluster whose MPI is ABI-compatible with MPICH (MPICH, Intel MPI, Cray
+MPICH), ``EILD_LMP_SYSTEM_MPI=1`` skips the preload, so the system's
+``libmpi.so.12`` (on ``LD_LIBRARY_PATH``, e.g. after ``module load``) is the
+one used and ``srun`` or the system ``mpirun`` can launch the ranks.
 """
 
 from __future__ import annotations
@@ -20,7 +25,9 @@ from eild_lmp.errors import EildError
 
 @functools.cache
 def _preload_libmpi() -> str | None:
-    """Load the mpich wheel's libmpi globally; return its path (None if not a wheel install)."""
+    """Load the mpich wheel's libmpi globally; return its path (None if not a wheel install, or skipped)."""
+    if os.environ.get("EILD_LMP_SYSTEM_MPI", "").strip().lower() in ("1", "yes", "true", "on"):
+        return None
     path = mpich_file("libmpi.so.12")
     if path is None:
         return None

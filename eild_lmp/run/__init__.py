@@ -8,7 +8,8 @@ import lazy_loader as _lazy
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
     submod_attrs={
-        "runner": ["run_scene", "resume_run", "write_deck_dir", "format_summary"],
+        "api": ["run_scene"],
+        "runner": ["resume_run", "write_deck_dir", "format_summary", "preflight"],
         "rundir": ["RunDirectory"],
         "results": ["RunResults", "load_run"],
         "summary": ["load_results", "break_results", "break_modes", "trailing_mean"],

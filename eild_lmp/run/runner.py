@@ -8,6 +8,7 @@ run LAMMPS together; rank 0 writes the results.
 
 from __future__ import annotations
 
+import logging
 import platform
 import sys
 import time
@@ -42,6 +43,8 @@ from eild_lmp.run.summary import break_modes, break_results, cumulative_modes, l
 from eild_lmp.run.validity import ValidityCriteria, flexural_validity, format_validity
 
 
+log = logging.getLogger(__name__)
+
 def check_checkpoint_interval(every: int | None) -> None:
     """A checkpoint interval is a positive multiple of the deck's neighbour-build grain.
 
@@ -64,6 +67,29 @@ def write_outputs_of_specimen(rd: RunDirectory, scene: Scene, specimen: Specimen
     return write_deck(scene, specimen, plan, rd.deck)
 
 
+def preflight(scene: Scene, n_ranks: int = 1):
+    """Everything checked before the first file is written: the plugin and the machine's memory.
+
+    Returns
+    -------
+    eild_lmp.model.resources.ResourceEstimate
+
+    Raises
+    ------
+    InputError
+        The scene would need more memory than the machine has (the message
+        gives the estimate and the limit).
+    PluginUnavailableError
+        The compiled plugin is missing or stale.
+    """
+    from eild_lmp.lammps.plugin import plugin_path
+    from eild_lmp.model.resources import check_resources
+
+    est = check_resources(scene, n_ranks, source=f"scene {scene.name!r}")
+    plugin_path()
+    return est
+
+
 def write_deck_dir(scene: Scene, out: str | Path, force: bool = False) -> RunDirectory:
     """Build the specimen and write a deck directory (no simulation).
 
@@ -72,6 +98,7 @@ def write_deck_dir(scene: Scene, out: str | Path, force: bool = False) -> RunDir
     OutputExistsError
         ``out`` exists and ``force`` is not set.
     """
+    preflight(scene)
     rd = prepare_output(out, force)
     specimen = build_specimen(scene)
     plan = make_plan(scene, specimen)
@@ -178,6 +205,7 @@ def run_scene(
     t_start = time.perf_counter()
     comm = comm if comm is not None else rt.comm()
     check_checkpoint_interval(checkpoint_every)
+    rt.collective(lambda: preflight(scene, comm.size), comm)
     rd = rt.collective(lambda: prepare_output(out, force), comm)
 
     def build():
@@ -272,7 +300,8 @@ def _reporters(run: _Run, progress: bool | None, guard_every: int) -> dict:
     if len(zone):
         b = specimen.bonds
         monitor = ElasticZoneMonitor(zone, b.fn_max, b.fs_max, plan.tan_phi, plan.record_every)
-    show = scene.output.progress if progress is None else progress
+    # the bar redraws: into a terminal only, unless asked for (a SLURM log gets no redraws)
+    show = (scene.output.progress and sys.stderr.isatty()) if progress is None else progress
     return {
         "breaks": BreakLog(),
         "classifier": law.break_state_reporter(specimen),
@@ -330,7 +359,7 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
                         f"{plan.dt_critical:.4g} s: the run may go unstable (the shipped scenes do at 2 x)")
     if rank == 0:
         for w in warnings:
-            print(f"eild-lmp: warning: {w}", file=sys.stderr, flush=True)
+            log.warning(w)
     status, failure, info = "completed", None, {}
     try:
         info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint")

@@ -33,8 +33,8 @@ is LAMMPS's own MPI and nothing else.
 from __future__ import annotations
 
 import json
+import logging
 import math
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Union
@@ -46,6 +46,8 @@ from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_up
 
 Shape = Union[float, str]
 
+
+log = logging.getLogger(__name__)
 
 class StudySection(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -307,6 +309,21 @@ def assign_cases(cases: list[Case], groups: int) -> list[list[Case]]:
     return out
 
 
+def _preflight(study: Study, groups: int) -> None:
+    """The plugin, and the memory of ``groups`` of the largest case at once, checked before any file is written."""
+    from eild_lmp.model.resources import estimate_resources, machine_memory_mb
+    from eild_lmp.run.runner import preflight
+
+    ests = [(estimate_resources(c.scene, study.ranks_per_case), c) for c in study.cases]
+    est, case = max(ests, key=lambda e: e[0].memory_mb)
+    preflight(case.scene, study.ranks_per_case)
+    limit = machine_memory_mb()
+    if groups * est.memory_mb > limit:
+        raise InputError(f"{groups} cases at once (the largest: about {est.n_particles:,d} spheres) need up to "
+                         f"{groups * est.memory_mb / 1024:.3g} GiB of memory; this machine has {limit / 1024:.3g} "
+                         "GiB. Use fewer ranks, more --ranks-per-case, or --scale", study.name)
+
+
 def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed: bool = False,
               report: bool = True) -> dict:
     """Run (or continue) every case of a study, then write its report.
@@ -342,6 +359,7 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
     groups = world.Get_size() // k
     color = world.Get_rank() // k
     comm = world.Split(color, world.Get_rank()) if groups > 1 else world
+    collective(lambda: _preflight(study, groups), world)
     out = collective(lambda: prepare_study_dir(study, out), world)
 
     def start():
@@ -357,7 +375,7 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
 
     def say(msg):
         if head:
-            print(f"{prefix} {msg}", flush=True)
+            log.info(f"{prefix} {msg}")
 
     statuses = {}
     for case in mine:
@@ -413,7 +431,7 @@ def _run_case(study: Study, case: Case, rd: Path, comm, say, progress: bool, ret
         try:
             analyze_after_run(rd)
         except EildError as err:  # the run is complete; its AE analysis can be redone
-            print(f"{label}: AE analysis failed: {err}", file=sys.stderr, flush=True)
+            log.warning(f"{label}: AE analysis failed: {err}")
     if comm.Get_rank() == 0:
         s = json.loads((rd / "summary.json").read_text())
         v = s.get("validity") or {}

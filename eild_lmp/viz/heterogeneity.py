@@ -25,9 +25,10 @@ def heterogeneity_figures(scene: Scene | None, shapes, out, force: bool = False)
     from eild_lmp.model.specimen import build_specimen
 
     if scene is None:
+        from eild_lmp.examples import examples_dir
         from eild_lmp.scene import load_scene
 
-        scene = load_scene(Path(__file__).resolve().parents[2] / "inputs" / "three_point_bending_small.toml")
+        scene = load_scene(examples_dir() / "three_point_bending_small.toml")
     out = Path(out)
     paths = [out / "alpha_pdfs.png", out / "bond_strengths.png"]
     if any(p.exists() for p in paths) and not force:

@@ -95,6 +95,10 @@ SCENES = [
     ("alpha unknown pair", _alpha("0 1 1.0\n1 2 1.0\n0 2 1.0\n"), "line 3: pair (0, 2) is not a bond"),
     ("alpha missing bonds", _alpha("0 1 1.0\n"), "have no alpha"),
     ("alpha not a number", _alpha("0 1 1.0\n1 2 big\n"), "line 2"),
+    ("beam too big for this machine's memory",
+     _both(_set("specimen.length_mm", 24000.0), _both(_set("specimen.height_mm", 8000.0),
+                                                      _set("specimen.depth_mm", 4000.0))),
+     "of memory; this machine has"),
     ("eild summary missing", lambda d, t: (d["heterogeneity"].pop("weibull_shape"),
                                            d["heterogeneity"].update(eild=str(t / "eild.json"))),
      "eild: file not found"),
@@ -207,6 +211,17 @@ def test_empty_and_unreadable_images(tmp_path, capsys):
         code, err = _main(capsys, "eild", img, "--pixel-size-um", "2", "--out", tmp_path / "e")
         assert code == 2 and expect in err, err
         assert not (tmp_path / "e").exists()
+
+
+def test_plan_prints_the_estimate_and_refuses_what_does_not_fit(tmp_path, capsys):
+    code = cli.main(["plan", str(SMALL_SCENE)])
+    out = capsys.readouterr().out
+    assert code == 0 and "spheres       about" in out and "this machine" in out
+    data = copy.deepcopy(BASE)
+    data["specimen"].update(length_mm=24000.0, height_mm=8000.0, depth_mm=4000.0)
+    (tmp_path / "big.toml").write_text(tomli_w.dumps(data))
+    code, err = _main(capsys, "plan", tmp_path / "big.toml")
+    assert code == 2 and "big.toml" in err and "GiB of memory" in err
 
 
 def test_battery_size():

@@ -52,3 +52,12 @@ def test_trajectory(quick_study, tmp_path):
     text = "".join(o.get("text", "") for o in outputs) + "".join(
         str(o.get("data", {}).get("text/plain", "")) for o in outputs)
     assert "spheres" in text and "particles.pvd" in text
+
+
+def test_tutorial_runs_a_scene_from_python(tmp_path):
+    nb, outputs = _execute("tutorial.ipynb", {"EILD_TUTORIAL_DIR": tmp_path / "runs"}, tmp_path)
+    images = [o for o in outputs if "image/png" in o.get("data", {})]
+    assert len(images) >= 3
+    assert (tmp_path / "runs" / "small_homogeneous" / "summary.json").is_file()
+    text = "".join(o.get("text", "") for o in outputs)
+    assert "events; Aki b" in text

@@ -33,3 +33,47 @@ def test_plugin_command_reports_status():
     proc = run_cli("plugin", check=False)
     assert proc.returncode == (0 if jcfpm_plugin.available() else 1)
     assert "jcfpm plugin" in proc.stdout
+
+
+def _fake_compiler(monkeypatch):
+    """compile_command stand-in that copies the installed library: the loader's logic, without a compile."""
+    src = jcfpm_plugin._library(_plugin_sources.PACKAGE_DIR)
+    monkeypatch.setattr(jcfpm_plugin, "compile_command", lambda cxx, out: ["cp", str(src), str(out)])
+
+
+@pytest.mark.skipif(not jcfpm_plugin.available(), reason="jcfpm plugin not built")
+def test_a_rebuild_goes_to_the_user_cache_and_is_preferred(monkeypatch, tmp_path):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    package_files = sorted(p.name for p in _plugin_sources.PACKAGE_DIR.iterdir())
+    assert jcfpm_plugin.status()["where"] == "package"
+    _fake_compiler(monkeypatch)
+    out = jcfpm_plugin.build(compiler="true")
+    assert out.is_relative_to(tmp_path / "cache" / "eild-lmp")
+    assert sorted(p.name for p in _plugin_sources.PACKAGE_DIR.iterdir()) == package_files  # nothing written there
+    st = jcfpm_plugin.status()
+    assert (st["where"], st["path"]) == ("user cache", out)
+    # a cached build of other sources is ignored, the installed one used
+    monkeypatch.setattr(jcfpm_plugin, "fingerprint", lambda: "0" * 64)
+    assert jcfpm_plugin.status()["path"] is None  # neither matches these "sources"
+
+
+@pytest.mark.skipif(not jcfpm_plugin.available(), reason="jcfpm plugin not built")
+def test_a_cached_build_without_its_record_is_not_used(monkeypatch, tmp_path):
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    _fake_compiler(monkeypatch)
+    out = jcfpm_plugin.build(compiler="true")
+    (out.parent / _plugin_sources.RECORD_NAME).unlink()
+    assert jcfpm_plugin.status()["where"] == "package"
+
+
+def test_without_a_usable_plugin_nothing_is_written(monkeypatch, tmp_path, capsys):
+    from eild_lmp import cli
+
+    from ..conftest import SMALL_SCENE
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(jcfpm_plugin, "fingerprint", lambda: "sources edited since")
+    for cmd in ("deck", "run"):
+        assert cli.main([cmd, str(SMALL_SCENE), "--out", str(tmp_path / cmd)]) == 1
+        assert "eild-lmp plugin --build" in capsys.readouterr().err
+        assert not (tmp_path / cmd).exists()

@@ -140,3 +140,12 @@ def test_one_and_two_ranks_agree(small_run, tmp_path):
     e2 = AEAnalysis(tmp_path / "np2", lam=3.0).run().results.events
     n1, n2 = int(e1["pre_peak"].sum()), int(e2["pre_peak"].sum())
     assert n1 > 5 and abs(n2 - n1) <= 0.1 * n1
+
+
+def test_the_bar_ends_at_100_percent_and_a_pipe_gets_no_redraws(tmp_path):
+    forced = run_cli("run", SMALL_SCENE, "--out", tmp_path / "bar", "--progress")
+    last = [line for line in forced.stderr.replace("\r", "\n").splitlines() if "step" in line and "%" in line][-1]
+    steps = json.loads((tmp_path / "bar" / "summary.json").read_text())["steps"]
+    assert "100%" in last and f"{steps}/{steps}" in last, last
+    piped = run_cli("run", SMALL_SCENE, "--out", tmp_path / "piped")  # stderr is a pipe: no bar
+    assert "\r" not in piped.stderr and "step/s" not in piped.stderr and "%|" not in piped.stderr, piped.stderr

@@ -34,7 +34,7 @@ def test_quick_study_writes_cases_claims_report_and_figures(quick_study):
     out, proc = quick_study
     st = load_study(out)
     assert set(st.cases) == {(r, k) for r in (0, 1) for k in ("2", "4", "6", "inf")}
-    assert "group 1/2" in proc.stdout  # two one-rank cases at a time
+    assert "group 1/2" in proc.stderr  # two one-rank cases at a time (progress is logged, on stderr)
     # one packing per replicate, shared by its shapes; another packing for the other replicate
     for r in (0, 1):
         p0 = st.cases[(r, "2")].particles
@@ -67,7 +67,7 @@ def test_quick_study_is_resumable_and_guards_its_directory(quick_study):
     assert len(stamp) == 8
     proc = run_cli("study", INPUTS / "paper_study.toml", "--out", out, "--scale", "0.25", "--replicates", "2",
                    "--no-progress", "--no-report")
-    assert proc.stdout.count("completed earlier, skipped") == 8
+    assert proc.stderr.count("completed earlier, skipped") == 8
     assert {p: p.stat().st_mtime_ns for p in out.glob("cases/*/*/summary.json")} == stamp
     other = run_cli("study", INPUTS / "paper_study.toml", "--out", out, "--scale", "0.3", check=False)
     assert other.returncode == 2 and "another study" in other.stderr
