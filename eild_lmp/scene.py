@@ -294,10 +294,10 @@ class SolverConfig(_Section):
     damping: Annotated[float, Field(ge=0, lt=1)] = Field(
         0.2, description="local non-viscous (Cundall) damping coefficient"
     )
-    bond_law: Literal["jcfpm", "bpm_rotational"] = Field(
+    bond_law: str = Field(
         "jcfpm",
-        description="'jcfpm': Yade's JCFpm law (compiled plugin, exact); 'bpm_rotational': stock "
-        "LAMMPS, combined break rule (docs/bond_laws.md)",
+        description="a law of the registry eild_lmp.laws.LAWS: 'jcfpm': Yade's JCFpm law (compiled plugin, "
+        "exact); 'bpm_rotational': stock LAMMPS, combined break rule (docs/bond_laws.md)",
     )
     record_every: PositiveInt = Field(10, description="load record interval [steps]")
     neighbor_skin_mm: Union[Auto, PositiveFloat] = Field(
@@ -305,6 +305,15 @@ class SolverConfig(_Section):
     )
     max_steps: PositiveInt | None = Field(None, description="hard limit on loading steps")
 
+
+    @field_validator("bond_law")
+    @classmethod
+    def _registered_law(cls, v: str) -> str:
+        from eild_lmp.laws import LAWS  # the registry: a new law needs no change here
+
+        if v not in LAWS:
+            raise ValueError(f"unknown bond law {v!r}; one of {sorted(LAWS)}")
+        return v
 
 class AEConfig(_Section):
     """In-run sampling for the acoustic-emission analyzer."""

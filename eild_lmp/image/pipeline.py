@@ -20,7 +20,6 @@ from scipy.spatial import cKDTree
 
 from eild_lmp.errors import InputError
 from eild_lmp._io import claim_output_dir, write_csv, write_json
-from eild_lmp.run.rundir import RunDirectory
 from eild_lmp.image.edges import edge_lengths
 from eild_lmp.image.grains import grain_geometry, grains_frame, read_image, read_labels, segment_grains
 from eild_lmp.image.weibull import fit_weibull
@@ -78,10 +77,10 @@ def analyse(image_or_labels: np.ndarray, params: EildParameters):
 
 def run_eild(path: str | Path, out: str | Path, params: EildParameters, force: bool = False) -> dict:
     """Run the pipeline on an image file and write the outputs (see the module docstring)."""
-    rd = RunDirectory(claim_output_dir(out, force, ("eild.json",), "an EILD output directory"))  # before any work
+    rd = claim_output_dir(out, force, ("eild.json",), "an EILD output directory")  # before any work
     data = read_labels(path) if params.labels_input else read_image(path)
     labels, grains, edges, fit = analyse(data, params)
-    rd.path.mkdir(parents=True, exist_ok=True)
+    rd.mkdir(parents=True, exist_ok=True)
     write_csv(rd / "grains.csv", grains_frame(grains))
     write_csv(rd / "edges.csv", edges)
     result = {

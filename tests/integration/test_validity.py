@@ -68,3 +68,25 @@ def test_engaging_supports_move_and_add_their_travel_to_the_deflection(tmp_path)
     assert "engage w_pist 0.01" in (out / "deck" / "setup.lmp").read_text()
 
 
+
+
+@pytest.mark.slow
+def test_the_paper_scene_at_half_size_is_a_valid_flexural_test(tmp_path):
+    """The loader treatment the paper scenes use (docs/study.md) gives a valid test on our own packing."""
+    import tomllib
+
+    import tomli_w
+
+    from eild_lmp.scene import merge_updates
+
+    from ..conftest import INPUTS
+
+    data = tomllib.loads((INPUTS / "three_point_bending_paper.toml").read_text())
+    sp = data["specimen"]
+    data = merge_updates(data, {"name": "paper_half", "specimen": {
+        k: sp[k] * 0.5 for k in ("length_mm", "height_mm", "depth_mm")}})
+    scene = tmp_path / "paper_half.toml"
+    scene.write_text(tomli_w.dumps(data))
+    run_cli("run", scene, "--out", tmp_path / "run", "--no-progress", timeout=1800)
+    v = json.loads((tmp_path / "run" / "summary.json").read_text())["validity"]
+    assert v["valid"], v["reasons"]

@@ -1,0 +1,64 @@
+"""What may import what, at module level (docs/architecture.md): the data flows one way.
+
+Imports inside functions are how a room reaches a later one only when asked (a bond law
+names its reporter, the CLI loads what a command needs); they are not counted here. The
+subprocess test in test_runner_pure.py checks the same for what actually gets loaded.
+"""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).resolve().parents[2] / "eild_lmp"
+
+#: room -> rooms it must not import at module level
+FORBIDDEN = {
+    "scene": {"model", "laws", "lammps", "run", "ae", "study", "viz", "image", "cli"},
+    "examples": {"model", "laws", "lammps", "run", "ae", "study", "viz", "image", "cli"},
+    "model": {"lammps", "run", "ae", "study", "viz", "image", "cli"},
+    "laws": {"lammps", "run", "ae", "study", "viz", "image", "cli"},
+    "image": {"lammps", "run", "ae", "study", "cli"},
+    "ae": {"lammps", "study", "cli"},  # ae.live is the exception, below
+    "lammps": {"run", "study", "viz", "image", "cli"},
+    "run": {"study", "cli"},
+    "viz": {"lammps", "study", "cli"},
+    "study": {"cli"},
+}
+#: the only rooms that may import lammps or mpi4py at module level
+ENGINE_ROOMS = {"lammps", "ae.live"}
+
+
+def _room(module: str) -> str:
+    parts = module.split(".")[1:]
+    if parts[:2] == ["ae", "live"]:
+        return "ae.live"
+    return parts[0] if parts else ""
+
+
+def _top_level_imports(path: Path):
+    tree = ast.parse(path.read_text())
+    for node in tree.body:  # module level only
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            yield node.module
+        elif isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+
+
+def _modules():
+    for p in sorted(PKG.rglob("*.py")):
+        rel = p.relative_to(PKG.parent).with_suffix("")
+        yield ".".join(rel.parts).removesuffix(".__init__"), p
+
+
+@pytest.mark.parametrize("module,path", list(_modules()), ids=[m for m, _ in _modules()])
+def test_module_level_imports_follow_the_layers(module, path):
+    room = _room(module)
+    forbidden = set() if room == "ae.live" else FORBIDDEN.get(room, set())
+    bad = []
+    for imp in _top_level_imports(path):
+        if imp.split(".")[0] in ("lammps", "mpi4py") and room not in ENGINE_ROOMS:
+            bad.append(imp)
+        if imp.startswith("eild_lmp.") and _room(imp) != room and _room(imp).split(".")[0] in forbidden:
+            bad.append(imp)
+    assert not bad, f"{module} ({room}) imports {bad} at module level"
