@@ -14,6 +14,8 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         "packing": ["Packing", "dense_random_packing", "yade_like_packing", "packing_statistics", "read_packing_file", "write_packing_file"],
         "bonds": ["BondTable", "find_bonds", "bond_properties", "contact_point"],
         "heterogeneity": ["draw_alpha", "draw_empirical", "cross_section", "read_alpha_file", "load_eild"],
+        "shapes": ["Cylinder", "cut"],
+        "resources": ["ResourceEstimate", "estimate_resources", "check_resources"],
         "loading": ["ThreePointBending", "three_point_bending", "distance_to_loaders", "flexural_period"],
         "specimen": ["Specimen", "build_specimen"],
         "plan": ["RunPlan", "make_plan", "elastic_zone_bonds", "temporal_window"],

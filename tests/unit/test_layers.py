@@ -24,6 +24,7 @@ FORBIDDEN = {
     "run": {"study", "cli"},
     "viz": {"lammps", "study", "cli"},
     "study": {"cli"},
+    "labtests": {"lammps", "run", "study", "viz", "cli"},  # so far its pure parts only
 }
 #: the only rooms that may import lammps or mpi4py at module level
 ENGINE_ROOMS = {"lammps", "ae.live"}
