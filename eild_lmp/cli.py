@@ -232,8 +232,15 @@ def _setup_logging(verbosity: int) -> None:
     import logging
 
     level = {-1: logging.WARNING, 0: logging.INFO}.get(verbosity, logging.DEBUG)
+    class _Format(logging.Formatter):
+        def format(self, record):
+            msg = record.getMessage()
+            if verbosity > 0:
+                return f"{record.levelname} {record.name}: {msg}"
+            return f"eild-lmp: {record.levelname.lower()}: {msg}" if record.levelno >= logging.WARNING else msg
+
     handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(logging.Formatter("%(message)s" if verbosity <= 0 else "%(levelname)s %(name)s: %(message)s"))
+    handler.setFormatter(_Format())
     root = logging.getLogger("eild_lmp")
     root.handlers[:] = [handler]
     root.setLevel(level)

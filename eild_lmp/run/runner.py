@@ -43,7 +43,7 @@ from eild_lmp.run.summary import break_modes, break_results, cumulative_modes, l
 from eild_lmp.run.validity import ValidityCriteria, flexural_validity, format_validity
 
 
-log = logging.getLogger(__name__)
+logger = logging.getLogger(__name__)
 
 def check_checkpoint_interval(every: int | None) -> None:
     """A checkpoint interval is a positive multiple of the deck's neighbour-build grain.
@@ -359,7 +359,7 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
                         f"{plan.dt_critical:.4g} s: the run may go unstable (the shipped scenes do at 2 x)")
     if rank == 0:
         for w in warnings:
-            log.warning(w)
+            logger.warning(w)
     status, failure, info = "completed", None, {}
     try:
         info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint")

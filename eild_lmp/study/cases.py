@@ -47,7 +47,7 @@ from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_up
 Shape = Union[float, str]
 
 
-log = logging.getLogger(__name__)
+logger = logging.getLogger(__name__)
 
 class StudySection(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
@@ -375,7 +375,7 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
 
     def say(msg):
         if head:
-            log.info(f"{prefix} {msg}")
+            logger.info(f"{prefix} {msg}")
 
     statuses = {}
     for case in mine:
@@ -431,7 +431,7 @@ def _run_case(study: Study, case: Case, rd: Path, comm, say, progress: bool, ret
         try:
             analyze_after_run(rd)
         except EildError as err:  # the run is complete; its AE analysis can be redone
-            log.warning(f"{label}: AE analysis failed: {err}")
+            logger.warning(f"{label}: AE analysis failed: {err}")
     if comm.Get_rank() == 0:
         s = json.loads((rd / "summary.json").read_text())
         v = s.get("validity") or {}
