@@ -232,6 +232,7 @@ def _setup_logging(verbosity: int) -> None:
     import logging
 
     level = {-1: logging.WARNING, 0: logging.INFO}.get(verbosity, logging.DEBUG)
+
     class _Format(logging.Formatter):
         def format(self, record):
             msg = record.getMessage()
@@ -255,7 +256,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"eild-lmp {__version__}")
     vq = p.add_mutually_exclusive_group()
     vq.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=1, default=0,
-                    help="also debug messages of the library")
+                    help="also debug messages of the library (before the command: eild-lmp -v run ...)")
     vq.add_argument("-q", "--quiet", dest="verbosity", action="store_const", const=-1,
                     help="warnings and errors only")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")

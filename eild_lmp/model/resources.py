@@ -8,8 +8,8 @@ beam asks for about 10^10 spheres), not to predict a run to the per cent.
 Constants, measured on this project's runs (December 2026, 2-core Xeon 2.0 GHz):
 
 - memory: 223 MB for the 423-sphere small scene, 364 MB for a 2 788-sphere
-  half-size case (online AE, checkpoints, figures), 389 MB for a 25 684-sphere
-  paper-size case (one rank each; ``summary.json["memory_peak_mb_per_rank"]``);
+  half-size case (online AE, checkpoints, figures), 389-523 MB for the 25 684-sphere
+  paper-size cases of the study (one rank each; ``summary.json["memory_peak_mb_per_rank"]``);
   the specimen build itself adds about 2 KB per sphere (166 MB at 25 684,
   212 MB at 52 798). Hence :data:`BASE_MB_PER_RANK` and the upper bound
   :data:`KB_PER_PARTICLE`.
