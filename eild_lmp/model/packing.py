@@ -273,18 +273,22 @@ def dense_random_packing(
         # unbiased prefix of the seeded sequence; their places are random)
         keep = len(radii) - max(1, int(math.ceil(0.005 * len(radii))))
         radii, x = radii[:keep], x[:keep]
-    # order spheres spatially (along the beam) so neighbours are near in memory
-    order = np.lexsort((x[:, 1], x[:, 2], np.floor(x[:, 0] / 2.0)))
-    return Packing(
-        positions=x[order] * rmin,
-        radii=radii[order] * rmin,
-        box=box,
-        source=(
-            f"dense_random_packing(seed={seed}, target {phi:.4f}, solid fraction "
-            f"{np.sum(4 / 3 * np.pi * radii**3) / np.prod(b):.4f}, iterations {done}, "
-            f"{n_start - len(radii)} of {n_start} spheres dropped)"
-        ),
+    return _spatially_ordered(
+        x, radii, rmin, box,
+        f"dense_random_packing(seed={seed}, target {phi:.4f}, solid fraction "
+        f"{np.sum(4 / 3 * np.pi * radii**3) / np.prod(b):.4f}, iterations {done}, "
+        f"{n_start - len(radii)} of {n_start} spheres dropped)",
     )
+
+
+def _spatially_ordered(x: np.ndarray, radii: np.ndarray, rmin: float, box: np.ndarray, source: str) -> Packing:
+    """A packing from centres and radii in units of ``rmin``, ordered along the beam.
+
+    Spatial order (slabs of two r_min along the beam, then height, then depth) keeps
+    neighbours near in memory.
+    """
+    order = np.lexsort((x[:, 1], x[:, 2], np.floor(x[:, 0] / 2.0)))
+    return Packing(positions=x[order] * rmin, radii=radii[order] * rmin, box=box, source=source)
 
 
 def yade_like_packing(
@@ -353,16 +357,11 @@ def yade_like_packing(
     x, radii = x[inside], radii[inside]
     if len(radii) < 2:
         raise InputError(f"fewer than two spheres lie wholly inside the box {box * 1e3} mm")
-    order = np.lexsort((x[:, 1], x[:, 2], np.floor(x[:, 0] / 2.0)))
-    return Packing(
-        positions=x[order] * rmin,
-        radii=radii[order] * rmin,
-        box=box,
-        source=(
-            f"yade_like_packing(seed={seed}, bulk fraction {phi:.4f}, {len(radii)} of {n} spheres wholly "
-            f"inside the box, solid fraction over the box "
-            f"{np.sum(4 / 3 * np.pi * radii**3) / np.prod(cell):.4f}, iterations {int(res.nit)})"
-        ),
+    return _spatially_ordered(
+        x, radii, rmin, box,
+        f"yade_like_packing(seed={seed}, bulk fraction {phi:.4f}, {len(radii)} of {n} spheres wholly "
+        f"inside the box, solid fraction over the box "
+        f"{np.sum(4 / 3 * np.pi * radii**3) / np.prod(cell):.4f}, iterations {int(res.nit)})",
     )
 
 
