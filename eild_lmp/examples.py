@@ -66,9 +66,8 @@ def _dependencies(path: Path) -> list[str]:
     names: list[str] = []
     if "study" in data:
         st = data["study"]
-        for key in ("base_scene", "claims"):
-            if isinstance(st.get(key, "claims.toml" if key == "claims" else None), str):
-                names.append(st.get(key, "claims.toml"))
+        # the study file's defaults: claims.toml beside it unless it says otherwise (or none)
+        names += [v for v in (st.get("base_scene"), st.get("claims", "claims.toml")) if isinstance(v, str)]
     else:
         for section, key in (("specimen", "packing_file"), ("heterogeneity", "alpha_file"),
                              ("heterogeneity", "eild")):

@@ -58,5 +58,8 @@ def run_scene(scene: Scene | str | Path, out: str | Path, *, force: bool = False
     if analyze:
         from eild_lmp.ae.analysis import analyze_after_run
 
-        rt.collective(lambda: analyze_after_run(out) and None, comm)
+        def analyze_on_rank_0() -> None:
+            analyze_after_run(out)
+
+        rt.collective(analyze_on_rank_0, comm)
     return load_run(out)
