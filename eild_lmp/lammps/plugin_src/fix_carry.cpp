@@ -20,6 +20,7 @@
    the lists the unsplit run built at that step, from the same positions. */
 
 #include "fix_carry.h"
+#include "per_atom_state.h"
 
 #include "atom.h"
 #include "error.h"
@@ -108,39 +109,32 @@ void FixCarry::grow_arrays(int nmax)
 
 void FixCarry::copy_arrays(int i, int j, int)
 {
-  memcpy(state[j], state[i], sizeof(double) * NSTATE);
+  EildState::copy(state, i, j, NSTATE);
 }
 
 void FixCarry::set_arrays(int i)
 {
-  for (int k = 0; k < NSTATE; k++) state[i][k] = 0.0;
+  EildState::zero(state, i, NSTATE);
 }
 
 int FixCarry::pack_exchange(int i, double *buf)
 {
-  memcpy(buf, state[i], sizeof(double) * NSTATE);
-  return NSTATE;
+  return EildState::pack_exchange(state, i, buf, NSTATE);
 }
 
 int FixCarry::unpack_exchange(int nlocal, double *buf)
 {
-  memcpy(state[nlocal], buf, sizeof(double) * NSTATE);
-  return NSTATE;
+  return EildState::unpack_exchange(state, nlocal, buf, NSTATE);
 }
 
 int FixCarry::pack_restart(int i, double *buf)
 {
-  buf[0] = NSTATE + 1;
-  memcpy(buf + 1, state[i], sizeof(double) * NSTATE);
-  return NSTATE + 1;
+  return EildState::pack_restart(state, i, buf, NSTATE);
 }
 
 void FixCarry::unpack_restart(int nlocal, int nth)
 {
-  double **extra = atom->extra;
-  int m = 0;
-  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  memcpy(state[nlocal], &extra[nlocal][m + 1], sizeof(double) * NSTATE);
+  EildState::unpack_restart(state, atom->extra, nlocal, nth, NSTATE);
 }
 
 double FixCarry::memory_usage()

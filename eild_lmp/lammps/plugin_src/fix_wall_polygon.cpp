@@ -47,6 +47,7 @@
    the same contact law. */
 
 #include "fix_wall_polygon.h"
+#include "per_atom_state.h"
 
 #include "atom.h"
 #include "comm.h"
@@ -486,39 +487,32 @@ void FixWallPolygon::grow_arrays(int nmax)
 
 void FixWallPolygon::copy_arrays(int i, int j, int)
 {
-  memcpy(state[j], state[i], sizeof(double) * NSTATE);
+  EildState::copy(state, i, j, NSTATE);
 }
 
 void FixWallPolygon::set_arrays(int i)
 {
-  for (int k = 0; k < NSTATE; k++) state[i][k] = 0.0;
+  EildState::zero(state, i, NSTATE);
 }
 
 int FixWallPolygon::pack_exchange(int i, double *buf)
 {
-  memcpy(buf, state[i], sizeof(double) * NSTATE);
-  return NSTATE;
+  return EildState::pack_exchange(state, i, buf, NSTATE);
 }
 
 int FixWallPolygon::unpack_exchange(int nlocal, double *buf)
 {
-  memcpy(state[nlocal], buf, sizeof(double) * NSTATE);
-  return NSTATE;
+  return EildState::unpack_exchange(state, nlocal, buf, NSTATE);
 }
 
 int FixWallPolygon::pack_restart(int i, double *buf)
 {
-  buf[0] = NSTATE + 1;
-  memcpy(buf + 1, state[i], sizeof(double) * NSTATE);
-  return NSTATE + 1;
+  return EildState::pack_restart(state, i, buf, NSTATE);
 }
 
 void FixWallPolygon::unpack_restart(int nlocal, int nth)
 {
-  double **extra = atom->extra;
-  int m = 0;
-  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  memcpy(state[nlocal], &extra[nlocal][m + 1], sizeof(double) * NSTATE);
+  EildState::unpack_restart(state, atom->extra, nlocal, nth, NSTATE);
 }
 
 double FixWallPolygon::memory_usage()
