@@ -21,7 +21,10 @@ def _finish_run(summary: dict, run_dir, last_line: str) -> None:
 
     if rt.rank() != 0:
         return
+    from eild_lmp.viz.plots import write_record
+
     print(format_summary(summary))
+    write_record(run_dir)
     a = analyze_after_run(run_dir)
     if a is not None:
         _print_ae(a.results.summary)

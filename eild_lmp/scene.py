@@ -64,6 +64,13 @@ class SpecimenConfig(_Section):
     radius_min_mm: PositiveFloat = Field(description="smallest sphere radius [mm]")
     radius_max_mm: PositiveFloat = Field(description="largest sphere radius [mm]")
     seed: NonNegativeInt = Field(1, description="seed of the packing generator")
+    shape: Literal["box", "cylinder", "disc"] = Field(
+        "box",
+        description="'box': the whole box (a beam, a prism); 'cylinder': a core with its axis along the height "
+        "(length_mm = depth_mm = its diameter), for UCS; 'disc': a disc with its axis along the thickness "
+        "(length_mm = height_mm = its diameter, depth_mm its thickness), for the Brazilian test. Cut from the "
+        "box packing keeping the spheres wholly inside (rough faces, as Yade's predicates)",
+    )
     packing: Literal["dense", "yade_like"] = Field(
         "dense",
         description="generator: 'dense' fills the box itself, walls flatten the faces (solid fraction "
@@ -90,6 +97,11 @@ class SpecimenConfig(_Section):
         description="largest overlap (fraction of R1+R2) accepted in a packing file",
     )
 
+    @property
+    def diameter_mm(self) -> float | None:
+        """The diameter of a cylinder or a disc [mm] (None for a box)."""
+        return None if self.shape == "box" else self.length_mm
+
     @field_validator("packing_axes")
     @classmethod
     def _distinct_axes(cls, v: tuple[str, str, str]) -> tuple[str, str, str]:
@@ -106,6 +118,13 @@ class SpecimenConfig(_Section):
             )
         if self.packing_file is not None and (self.packing != "dense" or self.packing_fraction != "auto"):
             raise ValueError("packing_file replaces generation: give it without packing / packing_fraction")
+        if self.shape != "box" and self.packing_file is not None:
+            raise ValueError(f"shape = {self.shape!r} is cut from a generated packing: give it without packing_file")
+        across = {"cylinder": ("length_mm", "depth_mm"), "disc": ("length_mm", "height_mm")}.get(self.shape)
+        if across and not math.isclose(getattr(self, across[0]), getattr(self, across[1]), rel_tol=1e-9):
+            raise ValueError(
+                f"shape = {self.shape!r}: {across[0]} and {across[1]} are both its diameter and must be equal, got "
+                f"{getattr(self, across[0])} and {getattr(self, across[1])} mm")
         dims = {"length_mm": self.length_mm, "height_mm": self.height_mm, "depth_mm": self.depth_mm}
         key = min(dims, key=dims.get)
         if self.packing_file is None and dims[key] < 2 * self.radius_max_mm:
@@ -186,7 +205,8 @@ class StopConfig(_Section):
         0.5, description="stop when the smoothed load falls below this fraction of its peak"
     )
     smoothing_window_ms: Union[Auto, PositiveFloat] = Field(
-        "auto", description="trailing moving-average window [ms]; auto = first flexural period"
+        "auto", description="trailing moving-average window [ms]; auto = the test's slowest elastic period "
+        "(three-point bending: the first flexural period; the others: the axial period 2 H / vp)"
     )
     persist_records: PositiveInt = Field(5, description="consecutive records below the threshold")
     min_breaks: NonNegativeInt = Field(1, description="bonds that must have broken since the smoothed peak")
@@ -218,12 +238,48 @@ class ValidityConfig(_Section):
     )
 
 
+#: the loading tests (one class each in eild_lmp.loadings) and the specimen shapes each accepts
+TEST_SHAPES: dict[str, tuple[str, ...]] = {
+    "three_point_bending": ("box",),
+    "ucs": ("cylinder", "box"),
+    "brazilian": ("disc",),
+    "direct_tension": ("box", "cylinder"),
+}
+#: [loading] keys that belong to one test only (the others refuse them)
+TEST_ONLY_KEYS: dict[str, str] = {
+    **{k: "three_point_bending" for k in (
+        "loader_radius_mm", "support_inset_radii", "loader_shape", "loader_segments", "bearing_pad_radii",
+        "polygon_contacts", "loader_contact", "elastic_zone_radii", "support_engagement",
+        "engagement_velocity_m_s", "validity")},
+    "grip_length_mm": "direct_tension",
+}
+#: [loading] keys of the laboratory tests (platens and grips), refused by three-point bending
+LAB_TEST_KEYS = ("end_zone_mm",)
+
+
 class LoadingConfig(_Section):
     """The test and its loaders."""
 
-    test: Literal["three_point_bending"]
+    test: Literal["three_point_bending", "ucs", "brazilian", "direct_tension"] = Field(
+        description="'three_point_bending' (a beam on two supports, a piston at mid-span); 'ucs' (uniaxial "
+        "compression of a cylinder or prism between two flat platens); 'brazilian' (a disc compressed across "
+        "its diameter between two flat platens); 'direct_tension' (a prism or cylinder pulled by bonded grips "
+        "at its two ends). The load is along the height (z) in every test"
+    )
     piston_velocity_m_s: Annotated[float, Field(gt=0, le=100)] = Field(
-        description="piston speed [m/s]"
+        description="speed of the piston, the upper platen or the upper grip [m/s]; the other side is fixed"
+    )
+    grip_length_mm: Union[Auto, PositiveFloat] = Field(
+        "auto",
+        description="direct tension: the spheres whose centres lie this close to an end of the specimen form "
+        "its grip, moved rigidly [mm]; auto = height / 8",
+    )
+    end_zone_mm: Annotated[float, Field(ge=0)] = Field(
+        0.0,
+        description="ucs, brazilian, direct_tension: bonds whose contact point lies within this distance (along the "
+        "load) of a platen's face or a grip's inner face stay elastic and never break, as loader_contact = "
+        "'elastic_zone' does for three-point bending (their would-be breaks go to loader_zone.csv, not to the "
+        "breaks or the AE) [mm]; 0 = none",
     )
     loader_radius_mm: Union[Auto, PositiveFloat] = Field(
         "auto", description="radius of the supports and piston [mm]; auto = height/15"
@@ -274,6 +330,20 @@ class LoadingConfig(_Section):
     )
     stop: StopConfig = StopConfig()
     validity: ValidityConfig = ValidityConfig()
+
+    @model_validator(mode="after")
+    def _keys_of_the_test(self) -> "LoadingConfig":
+        # a key away from its default (not "given": a scene dumped and validated again gives every key)
+        foreign = sorted(k for k, test in TEST_ONLY_KEYS.items()
+                         if test != self.test and getattr(self, k) != type(self).model_fields[k].get_default(
+                             call_default_factory=True))
+        if foreign:
+            raise ValueError(f"test = {self.test!r} has no {', '.join(foreign)} (keys of test = "
+                             f"{TEST_ONLY_KEYS[foreign[0]]!r})")
+        if self.test == "three_point_bending" and self.end_zone_mm:
+            raise ValueError("test = 'three_point_bending' has no end_zone_mm: use loader_contact = 'elastic_zone' "
+                             "with elastic_zone_radii")
+        return self
 
     @model_validator(mode="after")
     def _engagement_needs_polygons(self) -> "LoadingConfig":
@@ -370,6 +440,21 @@ class Scene(BaseModel):
     solver: SolverConfig = SolverConfig()
     ae: AEConfig = AEConfig()
     output: OutputConfig = OutputConfig()
+
+    @model_validator(mode="after")
+    def _shape_of_the_test(self) -> "Scene":
+        shapes = TEST_SHAPES[self.loading.test]
+        if self.specimen.shape not in shapes:
+            raise ValueError(f"[loading] test = {self.loading.test!r} needs [specimen] shape = "
+                             f"{' or '.join(repr(x) for x in shapes)}, got {self.specimen.shape!r}")
+        g = self.loading.grip_length_mm
+        if self.loading.test == "direct_tension" and g != "auto":
+            gauge = self.specimen.height_mm - 2.0 * g
+            if gauge < 4.0 * self.specimen.radius_max_mm:
+                raise ValueError(f"[loading] grip_length_mm = {g} leaves a gauge length of {gauge:.4g} mm of the "
+                                 f"{self.specimen.height_mm} mm height_mm: at least four largest radii "
+                                 f"({4 * self.specimen.radius_max_mm:.4g} mm) needed")
+        return self
 
     @model_validator(mode="after")
     def _interaction_range_limit(self) -> "Scene":

@@ -71,8 +71,28 @@ def render() -> str:
         "Checks across keys: `radius_max_mm >= radius_min_mm`; the smallest dimension holds a sphere;",
         "`interaction_range < (radius_min + radius_max) / radius_max`; exactly one of `weibull_shape`,",
         "`alpha_file`, `eild`; `cutoff_max > cutoff_min`; `sampling = \"empirical\"` needs `eild`.",
+        "`[loading] test` accepts the `[specimen] shape`s "
+        + "; ".join(f"`{t}`: {', '.join(repr(x) for x in shapes)}" for t, shapes in sc.TEST_SHAPES.items())
+        + "; a key of one test only (" + ", ".join(f"`{k}`" for k in sc.TEST_ONLY_KEYS)
+        + ") is refused by the others when set away from its default.",
         "",
     ]
+    from eild_lmp.loadings import TESTS
+
+    out += ["# What a run writes, per test", "",
+            "Every run directory holds `summary.json`, `load.csv` (the test's record: `step`, `time_s`, then the",
+            "columns below), `breaks.csv`, `bonds.csv`, `particles.csv`, the deck and, with `[ae] analyze`, the AE",
+            "catalogue and figures; `record.png` plots the record. Common summary keys: `status`, `test`,",
+            "`n_particles`, `n_bonds`, `dt_s`, `steps`, `stopped_by`, `broken_tensile`, `broken_shear` (and",
+            "`*_at_peak`), `wall_s`, `plan` (the resolved numbers, the loaders' geometry under `plan.geometry`).", ""]
+    for name, cls in TESTS.items():
+        import sys
+
+        out += [f"## test = \"{name}\"", "", (sys.modules[cls.__module__].__doc__ or "").strip(), "",
+                "`load.csv`: " + ", ".join(f"`{c}`" for c in cls.load_columns), "",
+                "| summary key | meaning |", "|---|---|"]
+        out += [f"| `{k}` | {v} |" for k, v in cls.summary_keys.items()]
+        out.append("")
     return "\n".join(out)
 
 

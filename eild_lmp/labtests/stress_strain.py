@@ -18,8 +18,10 @@ Definitions (ISRM, Fairhurst and Hudson 1999; Martin and Chandler 1994):
   have), with E and nu of the linear elastic part below crack initiation (10-30 % of
   the peak by default: in rock sigma_ci lies at 30-50 % of the peak, so the 40-60 %
   window of the moduli may already hold cracking; a bonded-particle solid has no
-  crack-closure phase to exclude): the last stress below sigma_cd at which it is still
-  within ``tolerance`` of zero; and, as a second estimate, the stress at which the cumulative AE count first
+  crack-closure phase to exclude), measured from its mean over that window: the last
+  stress below sigma_cd at which it is still within three standard deviations of its
+  scatter over the window (at least ``tolerance``) of that mean; and, as a second
+  estimate, the stress at which the cumulative AE count first
   exceeds ``ae_fraction`` of its count at sigma_cd.
 """
 
@@ -154,8 +156,15 @@ def crack_thresholds(stress, axial, lateral, ae_count=None, tolerance: float = 2
     sigma_cd = float(stress[icd]) if icd < ip else float("nan")  # no reversal before the peak
     crack_vol = vol - (1.0 - 2.0 * el.poisson_ratio) * stress[: ip + 1] / el.young_tangent_Pa
     last = icd if icd < ip else ip
-    # the crack volume is the elastic prediction minus the measured volume (it opens: eps_v falls behind)
-    opened = np.nonzero(-(crack_vol[: last + 1] - crack_vol[0]) > tolerance)[0]
+    # the crack volume is the elastic prediction minus the measured volume (it opens: eps_v falls behind);
+    # measured from its mean over the elastic window, so that the start's transient (the platens seat,
+    # the record is dynamic in its first steps) and the fit's intercept do not count as cracking
+    win = _window(stress, ip, *elastic_window)
+    # and beyond 3 standard deviations of its scatter there (a dynamic record oscillates), at least ``tolerance``
+    ref = float(crack_vol[win].mean())
+    tol = max(tolerance, 3.0 * float(crack_vol[win].std()))
+    above = np.arange(last + 1) >= win[0]
+    opened = np.nonzero(above & (-(crack_vol[: last + 1] - ref) > tol))[0]
     sigma_ci = float(stress[opened[0] - 1]) if len(opened) and opened[0] > 0 else float("nan")
     sigma_ci_ae = float("nan")
     if ae_count is not None:

@@ -114,39 +114,6 @@ def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
         np.savetxt(f, rows, fmt=fmt)
 
 
-def _loader_section(plan: RunPlan) -> str:
-    g = plan.geometry
-    head = (f"# ---- loaders along y, radius {g.loader_radius * 1e3:.6g} mm, just touching the beam; span "
-            f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s from step 0.\n")
-    common = (f"{_g(g.loader_radius)} {g.segments or 4} 0.0 {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
-              f"{_g(plan.wall_ks_over_kn)} {_g(plan.young)} {_g(plan.sphere_ks_over_kn)} {_g(plan.wall_mu)}")
-    if g.shape == "polygon":
-        # one contact per triangular facet (Yade) or one per prism
-        shape = " facets" if plan.loader_facets else ""
-        shape += f" pad {_g(g.pad)}" if g.pad else ""
-        what = (f"{g.segments}-sided prisms" + (f" with flat bearing faces {g.pad * 1e3:.6g} mm wide" if g.pad else "")
-                + (", one contact per triangular facet as Yade" if plan.loader_facets else ", one contact per prism"))
-    else:
-        shape = " circle"
-        what = "smooth cylinders, one contact per sphere"
-    engage = f" engage w_pist {_g(plan.engagement_velocity)}" if plan.engagement_velocity else ""
-    return head + f"""\
-# {what}, with Yade's sphere-facet contact law (fix eild/wall/polygon of the plugin)
-variable        pz equal -{_g(plan.piston_velocity)}*step*dt
-fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static{shape}{engage}
-fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static{shape}{engage}
-fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}{shape}
-# load = force of the spheres on the piston (+z); reactions = force of the supports on the beam
-variable        pload equal f_w_pist[3]
-variable        s1 equal -f_w_sup1[3]
-variable        s2 equal -f_w_sup2[3]
-""" + (f"""\
-# the supports engage (the author's ensureBlockEngagement, at most {plan.engagement_velocity} m/s): each is driven
-# towards the beam while it carries less than half the load; the deflection adds their mean travel
-variable        supdz equal 0.5*(f_w_sup1[4]+f_w_sup2[4])
-""" if plan.engagement_velocity else "")
-
-
 def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
     """The text of ``setup.lmp``."""
     re = plan.record_every
@@ -159,7 +126,9 @@ def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
         f"variable        plugin index {plugin_path()}\n"
         "plugin          load ${plugin}\n"
     )
-    newton, special, integrate = law.newton(), law.special_bonds(), law.integrator()
+    test = plan.loading
+    newton, special, integrate = law.newton(), law.special_bonds(), law.integrator(test.integrate_group)
+    rec_cols, rec_titles = test.record_columns(plan)
     counts, rec_extra, rec_title = law.break_counters(n_bonds)
     carry = ("# ---- the forces of the last step carried over a new run command (a checkpoint, the post-peak\n"
              "# steps, a resume), and neighbour lists built at every checkpoint step, so that splitting the run\n"
@@ -195,18 +164,18 @@ timestep        {_g(plan.dt)}
 # ---- sphere-sphere contacts: linear spring kn = E r_mean, Coulomb friction tan(phi)
 pair_style      granular
 pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_g(plan.contact_kt)} 0.0 {_g(plan.contact_mu)} damping mass_velocity
-{RUN_PART_MARK}
-{_loader_section(plan)}
+{test.system_section(specimen, plan)}{RUN_PART_MARK}
+{test.deck_section(specimen, plan)}
 # ---- integration with local non-viscous damping on forces and torques (Yade's NewtonIntegrator)
 {integrate}
-fix             damp all damping/cundall {_g(plan.damping)} {_g(plan.damping)}
+fix             damp {test.integrate_group} damping/cundall {_g(plan.damping)} {_g(plan.damping)}
 
-# ---- measurements: load on the piston, deflection = piston travel
+# ---- measurements: load on the moving loader, displacement (deflection) = its travel
 {counts}
 variable        load equal v_pload
-variable        defl equal {"-v_pz+v_supdz" if plan.engagement_velocity else "-v_pz"}
+variable        defl equal {test.displacement(plan)}
 variable        t equal time
-fix             rec all ave/time {re} 1 {re} v_t v_defl v_load v_s1 v_s2 v_broken{rec_extra} file ${{outdir}}/load.raw title2 "# step time_s deflection_m load_N support1_N support2_N broken{rec_title}"
+fix             rec all ave/time {re} 1 {re} v_t v_defl v_load{rec_cols} v_broken{rec_extra} file ${{outdir}}/load.raw title2 "# step time_s deflection_m load_N{rec_titles} broken{rec_title}"
 
 # ---- stop rule: the load averaged over {plan.smooth_records} records ({plan.smoothing_window * 1e6:.4g} us,
 # about one flexural period) stays below {plan.stop_fraction} of its peak for {plan.persist_records} records,
@@ -294,7 +263,7 @@ def main_script(scene: Scene, plan: RunPlan) -> str:
     else:
         final = ""
     return f"""\
-# eild-lmp {__version__}: run the three-point bending test of scene '{scene.name}'.
+# eild-lmp {__version__}: run the {plan.test.replace("_", " ")} test of scene '{scene.name}'.
 # From the run directory:  lmp -in deck/in.eild
 # (or lmp -var deckdir PATH -var outdir PATH -in PATH/in.eild; add -var plugin
 #  PATH/_jcfpm*.so if eild-lmp's plugin moved)

@@ -144,8 +144,8 @@ class BondLaw:
         """The deck's bond-law block: a comment, the bond style, the coefficients."""
         raise NotImplementedError
 
-    def integrator(self) -> str:
-        """The ``fix nve`` line for the bonded spheres."""
+    def integrator(self, group: str = "all") -> str:
+        """The ``fix nve`` line for the bonded spheres of ``group`` (those not moved rigidly)."""
         raise NotImplementedError
 
     def break_counters(self, n_bonds: int) -> tuple[str, str, str]:

@@ -47,8 +47,8 @@ class BpmRotational(BondLaw):
 include         ${{deckdir}}/bond_coeffs.lmp
 """
 
-    def integrator(self) -> str:
-        return "fix             nve all nve/bpm/sphere"
+    def integrator(self, group: str = "all") -> str:
+        return f"fix             nve {group} nve/bpm/sphere"
 
     def break_counters(self, n_bonds: int) -> tuple[str, str, str]:
         return (f"compute         nbond all nbond/atom\ncompute         nbsum all reduce sum c_nbond\n"

@@ -47,8 +47,8 @@ class JCFpm(BondLaw):
 include         ${{deckdir}}/bond_coeffs.lmp
 """
 
-    def integrator(self) -> str:
-        return "fix             nve all nve/sphere"
+    def integrator(self, group: str = "all") -> str:
+        return f"fix             nve {group} nve/sphere"
 
     def break_counters(self, n_bonds: int) -> tuple[str, str, str]:
         return ("variable        ntens equal f_brk[1]\nvariable        nshear equal f_brk[2]\n"

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from eild_lmp.model.loading import ThreePointBending, flexural_period, three_point_bending
+from eild_lmp.loadings import loading_test
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen
 
@@ -26,8 +26,8 @@ class RunPlan:
     ----------
     dt, dt_critical : float
         Time step and critical step [s].
-    geometry : ThreePointBending
-        Loader positions.
+    geometry
+        Loader positions: the test's own frozen dataclass (:mod:`eild_lmp.loadings`).
     box_lo, box_hi : tuple of float
         Simulation box [m].
     piston_velocity : float
@@ -63,12 +63,14 @@ class RunPlan:
     ae_window_steps : int
         Steps recorded after each break, floor(lambda_max 2 r_max / (vp dt)) + 2.
     elastic_zone_radius : float
-        Bonds whose contact point lies this close to a loader's contact line never break
-        (``[loading] loader_contact = "elastic_zone"``) [m]; 0: none.
+        Bonds whose contact point lies this close to a loader never break (three-point
+        bending: ``[loading] loader_contact = "elastic_zone"``; the others: ``end_zone_mm``) [m]; 0: none.
     loader_facets : bool
         Polygonal loaders touch a sphere once per triangular facet (Yade), not once per prism.
     engagement_velocity : float
         Largest speed of the engaging supports [m/s]; 0: the supports are fixed.
+    test : str
+        The scene's ``[loading] test``.
     bond_law : str
     tan_phi : float
         tan of the friction angle.
@@ -76,7 +78,7 @@ class RunPlan:
 
     dt: float
     dt_critical: float
-    geometry: ThreePointBending
+    geometry: object
     box_lo: tuple[float, float, float]
     box_hi: tuple[float, float, float]
     piston_velocity: float
@@ -109,6 +111,14 @@ class RunPlan:
     elastic_zone_radius: float = 0.0
     loader_facets: bool = False
     engagement_velocity: float = 0.0
+    test: str = "three_point_bending"
+
+    @property
+    def loading(self):
+        """The loading test's class instance (:mod:`eild_lmp.loadings`)."""
+        from eild_lmp.loadings import loading_test
+
+        return loading_test(self.test)
 
     @property
     def law(self):
@@ -154,15 +164,13 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     vp = math.sqrt(young / rho)
     r = specimen.packing.radii
     rc = specimen.contact_radii
-    x = specimen.packing.positions
 
     dt = sol.dt_s if sol.dt_s is not None else sol.timestep_fraction * specimen.dt_critical
-    loader_r = None if load.loader_radius_mm == "auto" else load.loader_radius_mm * 1e-3
-    geom = three_point_bending(x, rc, loader_r, load.support_inset_radii, radii=r, shape=load.loader_shape,
-                               segments=load.loader_segments, pad_radii=load.bearing_pad_radii)
+    test = loading_test(load.test)
+    geom = test.geometry(scene, specimen)
 
     if stop.smoothing_window_ms == "auto":
-        window = flexural_period(geom.span, geom.height, young, rho)
+        window = test.period(geom, young, rho)
     else:
         window = stop.smoothing_window_ms * 1e-3
     smooth_records = max(1, int(round(window / (sol.record_every * dt))))
@@ -198,8 +206,10 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     margin = 0.5 * float(size.max())
     box_lo = lo - margin
     box_hi = hi + margin
-    box_lo[2] = min(box_lo[2], min(geom.support_z) - 2 * geom.loader_radius)
-    box_hi[2] = max(box_hi[2], geom.piston_z + 2 * geom.loader_radius)
+    z_range = test.box_z(geom)
+    if z_range is not None:
+        box_lo[2] = min(box_lo[2], z_range[0])
+        box_hi[2] = max(box_hi[2], z_range[1])
     return RunPlan(
         dt=float(dt),
         dt_critical=float(specimen.dt_critical),
@@ -233,10 +243,10 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         wall_ks_over_kn=float(nu_w),
         young=float(young),
         sphere_ks_over_kn=float(nu_s),
-        elastic_zone_radius=(float(load.elastic_zone_radii * geom.loader_radius)
-                             if load.loader_contact == "elastic_zone" else 0.0),
+        elastic_zone_radius=float(test.elastic_zone_radius(geom, load)),
         loader_facets=load.loader_shape == "polygon" and load.polygon_contacts == "facets",
         engagement_velocity=float(load.engagement_velocity_m_s) if load.support_engagement else 0.0,
+        test=load.test,
     )
 
 
@@ -244,8 +254,6 @@ def elastic_zone_bonds(specimen: Specimen, plan: RunPlan) -> np.ndarray:
     """Sorted ids of the bonds that stay elastic near the loaders (empty without an elastic zone)."""
     if plan.elastic_zone_radius <= 0:
         return np.empty(0, np.int64)
-    from eild_lmp.model.loading import distance_to_loaders
-
     cp = specimen.bonds.contact_points(specimen.packing.positions)
-    near = distance_to_loaders(cp[:, 0], cp[:, 2], plan.geometry) <= plan.elastic_zone_radius
+    near = plan.loading.loader_distance(cp, plan.geometry) <= plan.elastic_zone_radius
     return np.flatnonzero(near).astype(np.int64)

@@ -36,6 +36,7 @@ from eild_lmp.model.packing import (
     yade_like_packing,
 )
 from eild_lmp.scene import Scene
+from eild_lmp.model.shapes import Cylinder, cut
 from eild_lmp.model.timestep import critical_timestep
 
 
@@ -92,13 +93,24 @@ class Specimen:
         )
 
 
+def specimen_solid(sp) -> Cylinder | None:
+    """The solid a ``[specimen] shape`` cuts from the box packing (None: the whole box)."""
+    if sp.shape == "cylinder":
+        return Cylinder(diameter_m=sp.length_mm * 1e-3, length_m=sp.height_mm * 1e-3, axis="z")
+    if sp.shape == "disc":
+        return Cylinder(diameter_m=sp.length_mm * 1e-3, length_m=sp.depth_mm * 1e-3, axis="y")
+    return None
+
+
 def _packing_for(scene: Scene) -> Packing:
     sp = scene.specimen
     rmin, rmax = sp.radius_min_mm * 1e-3, sp.radius_max_mm * 1e-3
     if sp.packing_file is None:
         box = np.array([sp.length_mm, sp.depth_mm, sp.height_mm]) * 1e-3
         generate = {"dense": dense_random_packing, "yade_like": yade_like_packing}[sp.packing]
-        return generate(box, rmin, rmax, sp.seed, sp.packing_fraction)
+        packing = generate(box, rmin, rmax, sp.seed, sp.packing_fraction)
+        solid = specimen_solid(sp)
+        return packing if solid is None else cut(packing, solid)
     packing = read_packing_file(sp.packing_file, sp.packing_axes)
     r = packing.radii
     tol = 1e-6 * rmax

@@ -59,6 +59,9 @@ def run_scene(scene: Scene | str | Path, out: str | Path, *, force: bool = False
         from eild_lmp.ae.analysis import analyze_after_run
 
         def analyze_on_rank_0() -> None:
+            from eild_lmp.viz.plots import write_record
+
+            write_record(out)
             analyze_after_run(out)
 
         rt.collective(analyze_on_rank_0, comm)

@@ -39,8 +39,7 @@ from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output,
 from eild_lmp._io import write_csv, write_json, write_text
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen, build_specimen
-from eild_lmp.run.summary import break_modes, break_results, cumulative_modes, load_results
-from eild_lmp.run.validity import ValidityCriteria, flexural_validity, format_validity
+from eild_lmp.run.summary import break_modes, break_results, cumulative_modes
 
 
 logger = logging.getLogger(__name__)
@@ -125,9 +124,18 @@ def _provenance(scene: Scene, specimen: Specimen, plan: RunPlan, lammps_version,
 
 
 def _read_raw_load(path: Path) -> pd.DataFrame:
+    """LAMMPS's load record, its columns named by its title line (``# step time_s ...``)."""
+    cols = None
+    with open(path, encoding="utf-8") as f:
+        for line in f:
+            if not line.startswith("#"):
+                break
+            if line[1:].split()[:1] == ["step"]:
+                cols = line[1:].split()
     data = np.loadtxt(path, comments="#", ndmin=2)
-    cols = ["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken", "tensile", "shear"]
-    df = pd.DataFrame(data, columns=cols[: data.shape[1]])
+    if cols is None or (data.size and data.shape[1] != len(cols)):
+        raise RunFailedError(f"{path}: no title line naming its {data.shape[1]} columns")
+    df = pd.DataFrame(data.reshape(-1, len(cols)), columns=cols)
     df["step"] = df["step"].astype(np.int64)
     # a new run command (post steps, a resumed run) writes its first step again
     return df.drop_duplicates("step", keep="last").reset_index(drop=True)
@@ -413,32 +421,19 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
 
 
 def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, n_ranks) -> dict:
+    test = plan.loading
     raw_load = rd / "load.raw"
-    load = _read_raw_load(raw_load) if raw_load.is_file() else pd.DataFrame(
-        columns=["step", "time_s", "deflection_m", "load_N", "support1_N", "support2_N", "broken"]
-    )
+    load = _read_raw_load(raw_load) if raw_load.is_file() else None
     brk = _breaks_frame(specimen, plan, breaks, modes)
     write_csv(rd.breaks, brk)
-    tens, shear = cumulative_modes(load["step"].to_numpy(), brk)
-    load_csv = pd.DataFrame(
-        {
-            "step": load["step"].astype(np.int64),
-            "time_s": load["time_s"],
-            "deflection_mm": load["deflection_m"] * 1e3,
-            "load_N": load["load_N"],
-            "broken_tensile": tens,
-            "broken_shear": shear,
-            "reaction1_N": load["support1_N"],
-            "reaction2_N": load["support2_N"],
-        }
-    )
+    if load is None:
+        load_csv = pd.DataFrame(columns=["step", "time_s", *test.load_columns])
+    else:
+        tens, shear = cumulative_modes(load["step"].to_numpy(), brk)
+        load_csv = test.load_frame(load, tens, shear, plan)
     write_csv(rd.load, load_csv)
-    res = load_results(load_csv, plan.geometry, plan.smooth_records)
+    res = test.results(load_csv, brk, plan, scene)
     counts = break_results(brk, res.get("step_at_peak"))
-    validity = None
-    if res.get("step_at_peak") is not None:
-        validity = flexural_validity(load_csv, brk, plan.geometry, res["step_at_peak"], plan.smooth_records,
-                                     ValidityCriteria(**scene.loading.validity.model_dump()))
     summary = {
         "status": status,
         "failure": failure,
@@ -457,14 +452,11 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
             1e6 * info["wall_run_s"] / (specimen.n_particles * max(info["steps"], 1))
             if info.get("wall_run_s") else None
         ),
+        "test": scene.loading.test,
         **res,
         **counts,
-        "validity": validity,
         "mode_rule": plan.law.mode_rule,
         "breaks_without_state": int(np.sum(brk["state_step"] < 0)) if len(brk) else 0,
-        "span_mm": plan.geometry.span * 1e3,
-        "height_mm": plan.geometry.height * 1e3,
-        "depth_mm": plan.geometry.depth * 1e3,
         **_provenance(scene, specimen, plan, lammps_version, n_ranks),
     }
     return summary
@@ -490,26 +482,23 @@ def _write_elastic_zone(rd: RunDirectory, specimen: Specimen, plan: RunPlan, zon
 
 def format_summary(s: dict) -> str:
     """A one-screen human summary of ``summary.json``."""
+    from eild_lmp.loadings import loading_test
+    from eild_lmp.loadings.base import value_formatter
 
-    def f(key, fmt="{:.4g}", unit=""):
-        v = s.get(key)
-        return "n/a" if v is None else (fmt.format(v) + unit)
-
+    f = value_formatter(s)
+    parts = loading_test(s.get("test", "three_point_bending")).summary_lines(s)
     lines = [
         f"scene {s.get('scene')}: {s.get('status')}"
         + (f" ({s.get('failure')})" if s.get("failure") else f", stopped by {s.get('stopped_by')}"),
-        f"  specimen      {s.get('n_particles')} spheres, {s.get('n_bonds')} bonds, span {f('span_mm')} mm",
+        f"  specimen      {s.get('n_particles')} spheres, {s.get('n_bonds')} bonds{parts['specimen']}",
         f"  time step     {f('dt_s')} s ({f('dt_s', '{:.3g}')} / critical {f('dt_critical_s', '{:.3g}')} s), {s.get('steps')} steps",
-        f"  peak load     {f('peak_load_N', '{:.2f}', ' N')} raw at {f('deflection_at_peak_mm', '{:.4f}', ' mm')}; "
-        f"{f('peak_load_smoothed_N', '{:.2f}', ' N')} smoothed",
-        f"  strength      {f('tensile_strength_MPa', '{:.3f}', ' MPa')} (3PS/2BH^2, raw peak)",
+        *parts["results"],
         f"  broken bonds  {s.get('broken_tensile')} tensile, {s.get('broken_shear')} shear "
         f"({s.get('broken_tensile_at_peak')} / {s.get('broken_shear_at_peak')} at the peak)",
+        *parts["checks"],
         f"  wall time     {f('wall_s', '{:.1f}', ' s')} on {s.get('n_ranks')} rank(s), "
         f"{f('us_per_particle_step', '{:.3g}')} us per particle-step",
     ]
-    if s.get("validity"):
-        lines.insert(-1, f"  validity      {format_validity(s['validity'])}")
     z = s.get("elastic_zone")
     if z:
         lines.insert(-1, f"  elastic zone  {z['n_bonds']} bonds within {z['radius_mm']:.3g} mm of the loaders; "

@@ -17,19 +17,10 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from eild_lmp.loadings.base import trailing_mean
 from eild_lmp.model.loading import ThreePointBending
 
-
-def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
-    """Trailing moving average over ``window`` samples (fewer at the start).
-
-    This is what LAMMPS ``fix ave/time ... ave window M`` outputs.
-    """
-    values = np.asarray(values, float)
-    c = np.concatenate([[0.0], np.cumsum(values)])
-    idx = np.arange(1, len(values) + 1)
-    lo = np.maximum(0, idx - window)
-    return (c[idx] - c[lo]) / (idx - lo)
+__all__ = ["trailing_mean", "load_results", "break_results", "cumulative_modes", "break_modes"]
 
 
 def load_results(load: pd.DataFrame, geometry: ThreePointBending, smooth_records: int) -> dict:

@@ -80,3 +80,35 @@ def ae_map(events: pd.DataFrame, ax=None, title: str = ""):
     if title:
         ax.set_title(title)
     return fig or ax.figure
+
+
+def record(load: pd.DataFrame, summary: dict, ax=None):
+    """The test's record as its loading test draws it (load-deflection, stress-strain), with its marks."""
+    from eild_lmp.loadings import loading_test
+
+    test = loading_test(summary.get("test", "three_point_bending"))
+    fig = None
+    if ax is None:
+        fig, ax = subplots(figsize=(6, 4))
+    for x, y, label in test.curves:
+        if x in load and y in load:
+            ax.plot(load[x], load[y], lw=1.0, label=label)
+    for key, label in test.marks:
+        v = summary.get(key)
+        if v is not None and np.isfinite(v):
+            ax.axhline(v, ls="--", lw=0.8, color="0.4")
+            ax.annotate(f"{label} {v:.3g}", (ax.get_xlim()[0], v), fontsize=7, va="bottom")
+    ax.set_xlabel(test.axis_labels[0])
+    ax.set_ylabel(test.axis_labels[1])
+    ax.set_title(f"{summary.get('scene', '')} ({test.name.replace('_', ' ')})", fontsize=9)
+    ax.legend(fontsize=8)
+    return fig or ax.figure
+
+
+def write_record(run_dir) -> Path:
+    """``record.png`` of a finished run directory (:func:`record`)."""
+    import json
+
+    run_dir = Path(run_dir)
+    summary = json.loads((run_dir / "summary.json").read_text())
+    return save(record(pd.read_csv(run_dir / "load.csv"), summary), run_dir / "record.png")

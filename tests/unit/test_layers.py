@@ -24,7 +24,8 @@ FORBIDDEN = {
     "run": {"study", "cli"},
     "viz": {"lammps", "study", "cli"},
     "study": {"cli"},
-    "labtests": {"lammps", "run", "study", "viz", "cli"},  # so far its pure parts only
+    "labtests": {"lammps", "run", "study", "viz", "cli"},
+    "loadings": {"lammps", "run", "ae", "study", "viz", "image", "cli"},
 }
 #: the only rooms that may import lammps or mpi4py at module level
 ENGINE_ROOMS = {"lammps", "ae.live"}

@@ -1,0 +1,191 @@
+"""What a loading test declares: its geometry, its LAMMPS commands, its results.
+
+A loading test is one class (as a bond law is, :mod:`eild_lmp.laws`): the plan asks it
+for the loaders' geometry and the stop rule's period, the deck writer for its LAMMPS
+lines, the runner for the columns of ``load.csv``, the summary numbers, the validity
+and the lines of the one-screen summary. Nothing else in the package branches on the
+test's name. The classes write LAMMPS input as text and read tables with numpy and
+pandas; they never import LAMMPS.
+
+To add a test: one module with a subclass of :class:`LoadingTest`, one entry in
+:data:`eild_lmp.loadings.TESTS`, its name and accepted shapes in
+:data:`eild_lmp.scene.TEST_SHAPES`.
+
+Every test loads along z: something (a piston, a platen, a grip) moves at
+``[loading] piston_velocity_m_s`` from step 0 while the other side is held, and the
+deck defines the LAMMPS variables the measurements and the stop rule read:
+
+``v_pload``
+    The load [N], positive in the test's sense (compression for the compression
+    tests, tension for direct tension).
+``v_defl``
+    The displacement of the moving side [m] (for three-point bending, the deflection).
+the record's extra columns
+    :meth:`LoadingTest.record_columns` (two per test, e.g. the support reactions).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+
+def repr_float(v: float) -> str:
+    """Exact, locale-free float text for LAMMPS."""
+    return repr(float(v))
+
+
+def id_group(name: str, ids: np.ndarray, per_line: int = 16) -> str:
+    """A ``group NAME id ...`` command over 0-based sphere indices (LAMMPS ids are 1-based)."""
+    ids = np.asarray(ids, np.int64) + 1
+    if not len(ids):
+        raise ValueError(f"group {name} would be empty")
+    chunks = [" ".join(str(int(i)) for i in ids[k:k + per_line]) for k in range(0, len(ids), per_line)]
+    return f"group           {name} id " + " &\n    ".join(chunks) + "\n"
+
+
+def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average over ``window`` samples (fewer at the start).
+
+    This is what LAMMPS ``fix ave/time ... ave window M`` outputs.
+    """
+    values = np.asarray(values, float)
+    c = np.concatenate([[0.0], np.cumsum(values)])
+    idx = np.arange(1, len(values) + 1)
+    lo = np.maximum(0, idx - window)
+    return (c[idx] - c[lo]) / (idx - lo)
+
+
+def value_formatter(s: dict):
+    """``f(key, fmt, unit)``: a summary value as text, ``n/a`` where missing."""
+
+    def f(key, fmt="{:.4g}", unit=""):
+        v = s.get(key)
+        return "n/a" if v is None else (fmt.format(v) + unit)
+
+    return f
+
+
+@dataclass(frozen=True)
+class PeakResults:
+    """The peak of a load record (raw and smoothed as the stop rule smooths it)."""
+
+    peak: float
+    i_peak: int
+    peak_smoothed: float
+    i_peak_smoothed: int
+
+
+def find_peak(load_N: np.ndarray, smooth_records: int) -> PeakResults:
+    """The raw peak and the peak of the trailing mean, counted once its window is full."""
+    p = np.asarray(load_N, float)
+    i = int(np.nanargmax(p))
+    sm = trailing_mean(p, smooth_records)
+    full = np.arange(len(p)) >= smooth_records - 1
+    j = int(np.argmax(np.where(full, sm, -np.inf))) if np.any(full) else int(np.argmax(sm))
+    return PeakResults(float(p[i]), i, float(sm[j]), j)
+
+
+def peak_summary(load: pd.DataFrame, smooth_records: int, displacement: str) -> dict:
+    """Peak load (raw and smoothed), its step, time and displacement; with ``axial_stress_MPa``, the peak stress."""
+    if len(load) == 0:
+        return {"peak_load_N": float("nan")}
+    pk = find_peak(load["load_N"].to_numpy(float), smooth_records)
+    i, j = pk.i_peak, pk.i_peak_smoothed
+    out = {
+        "peak_load_N": pk.peak,
+        "step_at_peak": int(load["step"].iloc[i]),
+        "time_at_peak_s": float(load["time_s"].iloc[i]),
+        f"{displacement.removesuffix('_mm')}_at_peak_mm": float(load[displacement].iloc[i]),
+        "peak_load_smoothed_N": pk.peak_smoothed,
+        f"{displacement.removesuffix('_mm')}_at_smoothed_peak_mm": float(load[displacement].iloc[j]),
+        "final_load_N": float(load["load_N"].iloc[-1]),
+    }
+    if "axial_stress_MPa" in load:
+        out["peak_stress_MPa"] = float(load["axial_stress_MPa"].iloc[i])
+    return out
+
+
+class LoadingTest:
+    """A loading test as the plan, the deck and the runner see it (subclasses fill every part).
+
+    Attributes
+    ----------
+    name : str
+        The scene's ``[loading] test``.
+    integrate_group : str
+        The LAMMPS group that is integrated and damped (``all`` unless some
+        spheres are moved rigidly, as grips are).
+    load_columns : tuple of str
+        The columns of ``load.csv`` after ``step, time_s``.
+    summary_keys : dict
+        The test's own ``summary.json`` keys and their meaning (docs/scene.md is made from them).
+    curves, axis_labels, marks
+        The record's figure: (x column, y column, label) per curve, the axes' labels, and
+        (summary key, label) of horizontal lines.
+    """
+
+    name = ""
+    integrate_group = "all"
+    load_columns: tuple[str, ...] = ()
+    summary_keys: dict[str, str] = {}
+    curves: tuple[tuple[str, str, str], ...] = ()
+    axis_labels: tuple[str, str] = ("", "")
+    marks: tuple[tuple[str, str], ...] = ()
+
+    # ---- plan
+    def geometry(self, scene, specimen):
+        """The loaders' positions for a built specimen (a frozen dataclass, SI units)."""
+        raise NotImplementedError
+
+    def period(self, geometry, young: float, density: float) -> float:
+        """The slowest elastic period of the loaded specimen [s]: the stop rule's smoothing window."""
+        raise NotImplementedError
+
+    def box_z(self, geometry) -> tuple[float, float] | None:
+        """A z range the simulation box must hold besides the spheres (None: the spheres' margin is enough)."""
+        return None
+
+    def elastic_zone_radius(self, geometry, loading) -> float:
+        """Bonds this close to a loader stay elastic [m] (0: none); :meth:`loader_distance` measures it."""
+        return float(loading.end_zone_mm) * 1e-3
+
+    def loader_distance(self, points: np.ndarray, geometry) -> np.ndarray:
+        """Distance of points (n, 3) from the nearest loader's face [m]."""
+        raise NotImplementedError
+
+    # ---- deck
+    def system_section(self, specimen, plan) -> str:
+        """LAMMPS lines of the system part (kept by a restart file: groups of spheres)."""
+        return ""
+
+    def deck_section(self, specimen, plan) -> str:
+        """The loaders and the variables ``v_pload`` and the record's extra columns."""
+        raise NotImplementedError
+
+    def displacement(self, plan) -> str:
+        """The LAMMPS expression of ``v_defl`` [m]."""
+        return "-v_pz"
+
+    def record_columns(self, plan) -> tuple[str, str]:
+        """The record's two extra variables and their column titles (after ``load_N``)."""
+        raise NotImplementedError
+
+    # ---- results
+    def load_frame(self, raw: pd.DataFrame, tensile: np.ndarray, shear: np.ndarray, plan) -> pd.DataFrame:
+        """``load.csv`` from LAMMPS's record (columns named by its title line) and the break counts."""
+        raise NotImplementedError
+
+    def results(self, load: pd.DataFrame, breaks: pd.DataFrame, plan, scene) -> dict:
+        """The summary's numbers of this test (peak, strengths, moduli, validity, geometry) [units in keys]."""
+        raise NotImplementedError
+
+    def summary_lines(self, s: dict) -> list[str]:
+        """The test's lines of the one-screen summary."""
+        raise NotImplementedError
+
+    def figures(self, run_dir) -> list:
+        """The test's own figures written into the run directory (paths)."""
+        return []

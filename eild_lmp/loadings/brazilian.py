@@ -1,0 +1,158 @@
+"""The Brazilian (indirect tension) test: a disc compressed across its diameter between flat platens.
+
+The disc's axis lies along y (its thickness), the load along z. ``BTS = 2 P / (pi D t)``
+with the cut diameter D and thickness t (ISRM 1978). Flat platens, not ISRM's curved
+jaws: the plugin's loaders are convex prisms, and a concave jaw is not one. A run is
+valid when (1) the crack starts at the centre: of the first 20 breaks, at least half
+lie within half a radius of the centre along the loaded diameter
+(:func:`eild_lmp.labtests.brazilian.centre_initiation`); (2) the disc does not crush
+under the platens: at most 21 % of the pre-peak breaks (twice a uniform spread) lie
+within a tenth of the diameter of a platen; (3) it splits along the loaded diameter: at
+least 63 % of the post-peak breaks (twice a uniform spread) lie within D/8 of it. A disc
+that cracks under a platen measures crushing, not tension.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from eild_lmp.loadings.base import LoadingTest, peak_summary, value_formatter
+from eild_lmp.loadings.platens import Platens, distance_to_platens, place_platens, platen_lines
+
+
+@dataclass(frozen=True)
+class BrazilianGeometry(Platens):
+    """:class:`~eild_lmp.loadings.platens.Platens` and the disc's nominal size [m]."""
+
+    diameter: float = 0.0
+    thickness: float = 0.0
+    zc: float = 0.0
+
+
+class Brazilian(LoadingTest):
+    """``[loading] test = "brazilian"``."""
+
+    name = "brazilian"
+    load_columns = ("displacement_mm", "load_N", "tensile_stress_MPa", "reaction_N", "broken_tensile", "broken_shear")
+    curves = (("displacement_mm", "tensile_stress_MPa", "2P / (pi D t)"),)
+    axis_labels = ("platen displacement [mm]", "indirect tensile stress [MPa]")
+    marks = ()
+    summary_keys = {
+        "peak_load_N": "largest raw load record [N]",
+        "peak_load_smoothed_N": "largest trailing mean of the load over the stop rule's window [N]",
+        "step_at_peak": "step of the raw peak",
+        "bts_MPa": "Brazilian tensile strength 2 P / (pi D t) at the raw peak [MPa]",
+        "bts_smoothed_MPa": "the same at the smoothed peak [MPa]",
+        "displacement_at_peak_mm": "upper platen travel at the raw peak [mm]",
+        "validity": "central_share (of the first 20 breaks within half a radius of the centre along the loaded "
+                    "diameter, >= 50 %), platen_break_fraction (pre-peak breaks within D/10 of a platen, <= 21 %), "
+                    "diametral_break_fraction (post-peak breaks within D/8 of the loaded diameter, >= 63 %), valid, "
+                    "reasons",
+        "diameter_mm, thickness_mm": "the disc's cut diameter D and thickness t",
+    }
+
+    def geometry(self, scene, specimen) -> BrazilianGeometry:
+        p = place_platens(specimen.packing.positions, specimen.contact_radii, specimen.packing.box)
+        sp = scene.specimen
+        return BrazilianGeometry(**vars(p), diameter=sp.length_mm * 1e-3, thickness=sp.depth_mm * 1e-3,
+                                 zc=float(0.5 * specimen.packing.box[2]))
+
+    def period(self, geometry, young: float, density: float) -> float:
+        return 2.0 * geometry.height / np.sqrt(young / density)
+
+    def loader_distance(self, points, geometry):
+        return distance_to_platens(points, geometry)
+
+    def deck_section(self, specimen, plan) -> str:
+        return platen_lines(plan) + "variable        none equal 0\n"
+
+    def record_columns(self, plan) -> tuple[str, str]:
+        return " v_react v_none", " reaction_N unused"
+
+    def load_frame(self, raw: pd.DataFrame, tensile, shear, plan) -> pd.DataFrame:
+        from eild_lmp.labtests.brazilian import brazilian_strength
+
+        g = plan.geometry
+        return pd.DataFrame({
+            "step": raw["step"].astype(np.int64),
+            "time_s": raw["time_s"],
+            "displacement_mm": raw["deflection_m"] * 1e3,
+            "load_N": raw["load_N"],
+            "tensile_stress_MPa": brazilian_strength(1.0, g.diameter, g.thickness) * raw["load_N"] / 1e6,
+            "reaction_N": raw["reaction_N"],
+            "broken_tensile": tensile,
+            "broken_shear": shear,
+        })
+
+    def results(self, load: pd.DataFrame, breaks: pd.DataFrame, plan, scene) -> dict:
+        from eild_lmp.labtests.brazilian import brazilian_strength
+
+        g = plan.geometry
+        out = peak_summary(load, plan.smooth_records, "displacement_mm")
+        out.update({"diameter_mm": g.diameter * 1e3, "thickness_mm": g.thickness * 1e3})
+        if "step_at_peak" not in out:
+            return out
+        out["bts_MPa"] = brazilian_strength(out["peak_load_N"], g.diameter, g.thickness) / 1e6
+        out["bts_smoothed_MPa"] = brazilian_strength(out["peak_load_smoothed_N"], g.diameter, g.thickness) / 1e6
+        out["validity"] = disc_validity(breaks, out["step_at_peak"], g)
+        return out
+
+    def summary_lines(self, s: dict) -> dict:
+        f = value_formatter(s)
+        v = s.get("validity")
+        checks = []
+        if v:
+            pct = lambda k: "n/a" if v.get(k) is None else f"{v[k]:.0%}"  # noqa: E731
+            checks = [f"  validity      {'valid' if v['valid'] else 'INVALID'}: first breaks at the centre "
+                      f"{pct('central_share')}, pre-peak breaks under the platens {pct('platen_break_fraction')}, "
+                      f"post-peak breaks on the loaded diameter {pct('diametral_break_fraction')}"]
+            checks += [f"                - {r}" for r in v["reasons"]]
+        return {
+            "specimen": f", disc {f('diameter_mm')} x {f('thickness_mm')} mm",
+            "results": [f"  BTS           {f('bts_MPa', '{:.3f}', ' MPa')} raw ({f('bts_smoothed_MPa', '{:.3f}', ' MPa')} "
+                        f"smoothed; 2P/(pi D t)), peak load {f('peak_load_N', '{:.1f}', ' N')} at "
+                        f"{f('displacement_at_peak_mm', '{:.4f}', ' mm')}"],
+            "checks": checks,
+        }
+
+
+def disc_validity(breaks: pd.DataFrame, step_at_peak: int, g: BrazilianGeometry) -> dict:
+    """The three checks of a Brazilian run (module docstring); each share has its uniform-spread value beside it."""
+    from eild_lmp.labtests.brazilian import centre_initiation
+
+    n = len(breaks)
+    step = breaks["step"].to_numpy() if n else np.empty(0)
+    x = breaks["x_m"].to_numpy(float) - g.xc if n else np.empty(0)
+    z = breaks["z_m"].to_numpy(float) - g.zc if n else np.empty(0)
+    r = 0.5 * g.diameter
+    c = centre_initiation(np.column_stack([x, z]), g.diameter)
+    pre, post = step <= step_at_peak, step > step_at_peak
+    # within a tenth of the diameter of a platen: 10.4 % of the disc's area; within D/8 of the loaded
+    # diameter: 31.5 %; "at most / at least twice that"
+    platen = float(np.mean(np.abs(z[pre]) >= r - 0.1 * g.diameter)) if pre.any() else None
+    split = float(np.mean(np.abs(x[post]) <= g.diameter / 8)) if post.any() else None
+    reasons = []
+    if c["first_breaks"] == 0:
+        reasons.append("no break: the disc did not crack")
+    elif not c["valid"]:
+        reasons.append(f"only {c['central_share']:.0%} of the first {c['first_breaks']} breaks lie within half a "
+                       "radius of the centre (at least 50 % required): the crack did not start at the centre")
+    if platen is not None and platen > 0.21:
+        reasons.append(f"{platen:.0%} of the pre-peak breaks lie within D/10 of a platen (at most 21 %, twice a "
+                       "uniform spread): the disc crushed under the platens")
+    if split is None:
+        reasons.append("no break after the peak: the fracture cannot be located")
+    elif split < 0.63:
+        reasons.append(f"only {split:.0%} of the post-peak breaks lie within D/8 of the loaded diameter (at least "
+                       "63 %, twice a uniform spread): no diametral split")
+    return {"central_share": c["central_share"], "first_breaks": c["first_breaks"],
+            "platen_break_fraction": platen, "diametral_break_fraction": split, "valid": not reasons,
+            "reasons": reasons, "criteria": {"first": 20, "central_fraction": 0.5, "min_central_share": 0.5,
+                                             "platen_band_D": 0.1, "max_platen_share": 0.21,
+                                             "diametral_band_D": 0.125, "min_diametral_share": 0.63}}
+
+
+__all__ = ["Brazilian", "BrazilianGeometry", "disc_validity"]

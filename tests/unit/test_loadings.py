@@ -1,0 +1,121 @@
+"""The loading tests' registry, scene rules and pure parts (no LAMMPS)."""
+
+import tomllib
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from eild_lmp.errors import InputError
+from eild_lmp.loadings import TESTS, loading_test
+from eild_lmp.loadings.base import find_peak, id_group, trailing_mean
+from eild_lmp.loadings.direct_tension import Grips
+from eild_lmp.loadings.platens import Platens, distance_to_platens
+from eild_lmp.loadings.ucs import end_validity
+from eild_lmp.scene import TEST_SHAPES, load_scene, scene_from_dict
+
+from ..conftest import INPUTS
+
+LAB = {"ucs": "ucs_cylinder.toml", "brazilian": "brazilian_disc.toml", "direct_tension": "direct_tension_prism.toml"}
+
+
+def _dict(name):
+    return tomllib.loads((INPUTS / name).read_text())
+
+
+def _error(data) -> str:
+    with pytest.raises(InputError) as info:
+        scene_from_dict(data)
+    return str(info.value)
+
+
+def test_registry_matches_the_scene_and_the_examples():
+    assert set(TESTS) == set(TEST_SHAPES)
+    for test, name in LAB.items():
+        assert test in name and load_scene(INPUTS / name).loading.test == test
+    for name, cls in TESTS.items():
+        t = loading_test(name)
+        assert t.name == name and t.load_columns and t.summary_keys and t.curves
+    with pytest.raises(ValueError, match="unknown loading test"):
+        loading_test("triaxial")
+
+
+@pytest.mark.parametrize("test,shape", [("ucs", "disc"), ("brazilian", "box"), ("three_point_bending", "cylinder")])
+def test_a_test_refuses_a_shape_it_cannot_load(test, shape):
+    data = _dict(LAB.get(test, "three_point_bending_small.toml"))
+    data["specimen"]["shape"] = shape
+    if shape != "box":  # keep the diameters equal so that only the test's rule fails
+        data["specimen"]["depth_mm" if shape == "cylinder" else "height_mm"] = data["specimen"]["length_mm"]
+    msg = _error(data)
+    assert f"test = '{test}' needs [specimen] shape" in msg and repr(shape) in msg
+
+
+def test_a_cylinder_needs_equal_diameters():
+    data = _dict("ucs_cylinder.toml")
+    data["specimen"]["depth_mm"] = 39.0
+    msg = _error(data)
+    assert "length_mm and depth_mm are both its diameter" in msg and "39.0" in msg
+
+
+def test_keys_of_another_test_are_refused():
+    data = _dict("ucs_cylinder.toml")
+    data["loading"]["bearing_pad_radii"] = 2.0
+    msg = _error(data)
+    assert "test = 'ucs' has no bearing_pad_radii" in msg and "three_point_bending" in msg
+    data = _dict("three_point_bending_small.toml")
+    data["loading"]["end_zone_mm"] = 2.0
+    assert "has no end_zone_mm" in _error(data)
+    data = _dict("three_point_bending_small.toml")
+    data["loading"]["grip_length_mm"] = 5.0
+    assert "has no grip_length_mm" in _error(data)
+
+
+def test_a_lab_scene_survives_updates():
+    # a study dumps and validates again: every key is then given, none away from its default
+    s = load_scene(INPUTS / "direct_tension_prism.toml")
+    assert s.with_updates({"heterogeneity": {"weibull_shape": 6.0}}).loading.grip_length_mm == 10.0
+
+
+def test_trailing_mean_peak():
+    p = np.array([0, 1, 5, 2, 2, 2, 1.0])
+    pk = find_peak(p, 3)
+    assert (pk.peak, pk.i_peak) == (5.0, 2)
+    assert pk.peak_smoothed == pytest.approx(trailing_mean(p, 3)[2:].max())
+
+
+def test_id_group_is_one_based_and_wraps():
+    text = id_group("g", np.arange(40), per_line=16)
+    assert text.startswith("group           g id 1 2 ") and text.count("&\n") == 2 and " 40\n" in text
+    with pytest.raises(ValueError):
+        id_group("g", np.empty(0, int))
+
+
+def _platens():
+    return Platens(xc=0.0, yc=0.0, z_bottom=0.0, z_top=0.08, half_width=0.03, y_lo=-0.03, y_hi=0.03, height=0.08,
+                   width=0.04, depth=0.04)
+
+
+def test_distance_to_platens():
+    pts = np.array([[0, 0, 0.001], [0, 0, 0.04], [0, 0, 0.079]])
+    assert distance_to_platens(pts, _platens()) == pytest.approx([0.001, 0.04, 0.001])
+
+
+def test_end_validity_flags_crushed_ends_only():
+    g = _platens()
+    uniform = pd.DataFrame({"step": np.arange(100), "z_m": np.linspace(0.0005, 0.0795, 100)})
+    v = end_validity(uniform, 99, g)
+    assert v["valid"] and v["end_break_fraction"] == pytest.approx(0.2, abs=0.02)
+    ends = pd.DataFrame({"step": np.arange(100), "z_m": np.r_[np.full(60, 0.002), np.linspace(0.01, 0.07, 40)]})
+    v = end_validity(ends, 99, g)
+    assert not v["valid"] and "the ends crushed" in v["reasons"][0]
+    # breaks after the peak do not count
+    assert end_validity(ends, 10, g)["end_break_fraction"] == 1.0
+
+
+def test_grips_members_and_gauge():
+    g = Grips(z_bottom=0.0, z_top=0.08, grip_length=0.01, gauge_length=0.06, height=0.08, area=1.6e-3,
+              clearance=0.00375)
+    low, up = g.grip_members(np.array([0.005, 0.01, 0.04, 0.07, 0.075]))
+    assert list(low) == [0, 1] and list(up) == [3, 4]
+    d = loading_test("direct_tension").loader_distance(np.array([[0, 0, 0.01], [0, 0, 0.04]]), g)
+    assert d == pytest.approx([0.0, 0.03])
