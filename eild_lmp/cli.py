@@ -76,6 +76,21 @@ def _cmd_study(args) -> int:
     return 0 if all(v == "completed" for v in res["cases"].values()) else 1
 
 
+def _cmd_calibrate(args) -> int:
+    from eild_lmp.calibration.search import run_calibration
+    from eild_lmp.lammps import runtime as rt
+
+    res = run_calibration(args.calibration_file, args.out, progress=bool(args.progress))
+    if rt.rank() == 0:
+        b = res["best"]
+        if b:
+            print(f"  best trial {b['trial']} of {res['trials']}: loss {b['loss']:.4g}, "
+                  + ("every target within its tolerance" if b["converged"] else "NOT within every tolerance"))
+            print("  " + ", ".join(f"{k} = {v:.4g}" for k, v in b["params"].items()))
+        print(f"  report {res['report']}")
+    return 0 if res["best"] and res["best"]["converged"] else 1
+
+
 def _cmd_report(args) -> int:
     from eild_lmp.study.report import write_report
 
@@ -294,6 +309,13 @@ def build_parser() -> argparse.ArgumentParser:
     _progress_options(st)
     st.set_defaults(func=_cmd_study)
 
+    ca = sub.add_parser("calibrate", help="calibrate micro-parameters to target macro-properties (optuna over MPI)")
+    ca.add_argument("calibration_file", help="calibration file (TOML), e.g. inputs/calibration_roundtrip.toml")
+    ca.add_argument("--out", required=True, help="calibration directory (reused: evaluated cases are not rerun; "
+                                                 "a killed calibration resumes)")
+    _progress_options(ca)
+    ca.set_defaults(func=_cmd_calibrate)
+
     rep = sub.add_parser("report", help="(re)write the report and figures of a study directory")
     rep.add_argument("study_dir", help="study directory written by `eild-lmp study`")
     rep.add_argument("--yade-reference", default=None, metavar="DIR",
@@ -398,6 +420,7 @@ _EXAMPLES = {
     "resume": "eild-lmp resume runs/paper --checkpoint-every 20000",
     "study": "mpirun -np 2 eild-lmp study study.toml --out runs/study --replicates 3",
     "report": "eild-lmp report runs/study",
+    "calibrate": "mpirun -np 2 eild-lmp calibrate calibration.toml --out runs/cal",
     "paraview": "eild-lmp paraview runs/study/cases/rep00/shape_4",
     "deck": "eild-lmp deck small.toml --out decks/small",
     "ae": "eild-lmp ae runs/small --lambda 1.5 --no-cluster --suffix l15",

@@ -63,7 +63,7 @@ class StudySection(BaseModel):
     figure_shape: Shape = Field(4.0, description="shape of the single-shape figures")
     checkpoint_every: PositiveInt | None = Field(20000, description="checkpoint interval of each case [steps]")
     claims: str | None = Field("claims.toml", description="claim definitions the report evaluates (relative to "
-                                                          "the study file); none: no claims table")
+                                                          "the study file); \"none\": no claims table")
     yade_reference: str | None = Field(None, description="folder of Yade run_3pb.py runs shown beside ours in the "
                                                          "report (relative to the study file; skipped if absent)")
 
@@ -173,7 +173,7 @@ class Study:
             raise InputError(f"[study] figure_shape = {shape_label(s.figure_shape)} is not one of the shapes "
                              f"{[shape_label(x) for x in s.shapes]}", str(path))
         self.claims_file = None
-        if s.claims:
+        if s.claims and s.claims.lower() != "none":
             self.claims_file = (self.path.parent / s.claims).resolve()
             from eild_lmp.study.claims import load_claims
 
@@ -212,9 +212,10 @@ class Study:
                 raise InputError("scale (--scale) cannot shrink a specimen read from a packing_file", str(self.path))
             for k in ("length_mm", "height_mm", "depth_mm"):
                 sp[k] = sp[k] * self.scale
-            lr = data["loading"].get("loader_radius_mm")
-            if isinstance(lr, (int, float)):
-                data["loading"]["loader_radius_mm"] = lr * self.scale
+            for k in ("loader_radius_mm", "grip_length_mm", "end_zone_mm"):  # lengths of the loaders
+                v = data["loading"].get(k)
+                if isinstance(v, (int, float)):
+                    data["loading"][k] = v * self.scale
         label = shape_label(shape)
         data["name"] = f"{self.name}_shape{label}" + (f"_rep{replicate:02d}" if self.replicates > 1 else "")
         data["description"] = (f"{self.name}: {self.base.name} with Weibull shape {label}, replicate {replicate}"
@@ -324,6 +325,28 @@ def _preflight(study: Study, groups: int) -> None:
                          "GiB. Use fewer ranks, more --ranks-per-case, or --scale", study.name)
 
 
+def split_world(ranks_per_case: int):
+    """The MPI world split into groups of ``ranks_per_case`` ranks (LAMMPS's own communicator split).
+
+    Returns
+    -------
+    world, comm, groups, color
+        The world, this rank's group communicator (the world itself for one group),
+        the number of groups and this rank's group. Free ``comm`` when ``groups > 1``.
+    """
+    from eild_lmp.lammps import runtime as rt
+
+    world = rt.comm()
+    k = ranks_per_case
+    if world.Get_size() % k:
+        raise InputError(f"{world.Get_size()} MPI ranks cannot be split into cases of {k} ranks "
+                         "(--ranks-per-case must divide the rank count)")
+    groups = world.Get_size() // k
+    color = world.Get_rank() // k
+    comm = world.Split(color, world.Get_rank()) if groups > 1 else world
+    return world, comm, groups, color
+
+
 def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed: bool = False,
               report: bool = True) -> dict:
     """Run (or continue) every case of a study, then write its report.
@@ -348,17 +371,9 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
     dict
         ``cases``: ``{case key: status}`` after the study; ``report``: path or None.
     """
-    from eild_lmp.lammps import runtime as rt
     from eild_lmp.lammps.runtime import collective
 
-    world = rt.comm()
-    k = study.ranks_per_case
-    if world.Get_size() % k:
-        raise InputError(f"{world.Get_size()} MPI ranks cannot be split into cases of {k} ranks "
-                         "(--ranks-per-case must divide the rank count)")
-    groups = world.Get_size() // k
-    color = world.Get_rank() // k
-    comm = world.Split(color, world.Get_rank()) if groups > 1 else world
+    world, comm, groups, color = split_world(study.ranks_per_case)
     collective(lambda: _preflight(study, groups), world)
     out = collective(lambda: prepare_study_dir(study, out), world)
 
@@ -379,8 +394,10 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
 
     statuses = {}
     for case in mine:
-        statuses[case.key] = _run_case(study, case, out / "cases" / case.key, comm, say,
-                                       progress=progress and groups == 1, retry_failed=retry_failed)
+        statuses[case.key] = run_case(case.scene, out / "cases" / case.key, comm, say,
+                                      f"replicate {case.replicate} shape {case.shape}",
+                                      checkpoint_every=study.config.study.checkpoint_every,
+                                      progress=progress and groups == 1, retry_failed=retry_failed)
     parts = world.gather(statuses if head else {}, root=0)
     result = {"cases": {}, "report": None}
     if world.Get_rank() == 0:
@@ -397,13 +414,18 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
     return world.bcast(result, root=0)
 
 
-def _run_case(study: Study, case: Case, rd: Path, comm, say, progress: bool, retry_failed: bool) -> str:
-    """Run, resume or skip one case on ``comm``; its status afterwards."""
+def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: int | None = None,
+             progress: bool = False, retry_failed: bool = False) -> str:
+    """Run, resume or skip one case on ``comm`` (every rank of it calls this); its status afterwards.
+
+    A completed run directory is skipped, one with a checkpoint resumed, an
+    incomplete one started again; a failed one is run again only with
+    ``retry_failed``. ``say`` gets one line per step (rank 0 of ``comm`` prints).
+    """
     from eild_lmp.ae.analysis import analyze_after_run
     from eild_lmp.lammps.runtime import collective
     from eild_lmp.run.runner import resume_run, run_scene
 
-    label = f"replicate {case.replicate} shape {case.shape}"
     st = collective(lambda: case_status(rd), comm)
     if st == "completed":
         say(f"{label}: completed earlier, skipped")
@@ -414,13 +436,13 @@ def _run_case(study: Study, case: Case, rd: Path, comm, say, progress: bool, ret
         try:
             if st == "resumable":
                 say(f"{label}: resuming from its checkpoint")
-                resume_run(rd, progress=progress, checkpoint_every=study.config.study.checkpoint_every, comm=comm)
+                resume_run(rd, progress=progress, checkpoint_every=checkpoint_every, comm=comm)
             else:
                 if st == "incomplete":
                     say(f"{label}: an earlier run stopped before its first checkpoint; starting it again")
-                say(f"{label}: running {case.scene.name}")
-                run_scene(case.scene, rd, force=st in ("incomplete", "failed"), progress=progress,
-                          checkpoint_every=study.config.study.checkpoint_every, comm=comm)
+                say(f"{label}: running {scene.name}")
+                run_scene(scene, rd, force=st in ("incomplete", "failed"), progress=progress,
+                          checkpoint_every=checkpoint_every, comm=comm)
         except RunFailedError as err:  # one failed case must not lose the others
             say(f"{label}: run failed: {err}")
             return "failed"
@@ -441,4 +463,4 @@ def _run_case(study: Study, case: Case, rd: Path, comm, say, progress: bool, ret
 
 
 __all__ = ["Study", "StudyConfig", "Case", "run_study", "case_status", "shape_label", "prepare_study_dir",
-           "assign_cases", "case_key"]
+           "assign_cases", "case_key", "run_case", "split_world"]

@@ -158,6 +158,10 @@ def write_report(study_dir: str | Path, yade_reference: str | Path | None = None
     st = load_study(study_dir)
     if not st.cases:
         raise InputError(f"{study_dir} has no completed case to report on")
+    if next(iter(st.cases.values())).summary.get("test", "three_point_bending") != "three_point_bending":
+        from eild_lmp.study.macros import write_macro_report
+
+        return write_macro_report(study_dir, st)
     meta = st.meta
     if yade_reference is None and meta.get("yade_reference"):
         yade_reference = meta["yade_reference"]
