@@ -14,6 +14,7 @@ nav:
   - Bond laws: bond_laws.md
   - Acoustic emission: ae.md
   - The paper's study: study.md
+  - Laboratory tests and calibration: labtests.md
   - Reproducibility: reproducibility.md
   - Robustness: robustness.md
   - Performance: performance.md

@@ -67,7 +67,8 @@ def _dependencies(path: Path) -> list[str]:
     if "study" in data:
         st = data["study"]
         # the study file's defaults: claims.toml beside it unless it says otherwise (or none)
-        names += [v for v in (st.get("base_scene"), st.get("claims", "claims.toml")) if isinstance(v, str)]
+        names += [v for v in (st.get("base_scene"), st.get("claims", "claims.toml"))
+                  if isinstance(v, str) and v.lower() != "none"]
     else:
         for section, key in (("specimen", "packing_file"), ("heterogeneity", "alpha_file"),
                              ("heterogeneity", "eild")):

@@ -169,6 +169,37 @@ def run_calibration(path: str | Path, out: str | Path, progress: bool = False) -
     return world.bcast(result, root=0)
 
 
+def evaluate_params(path: str | Path, params: dict[str, float], out: str | Path) -> dict:
+    """Run one evaluation of a calibration file at given micro-parameters (e.g. its ``[reference]``).
+
+    The cases go to ``out/cases`` (the same cache as the calibration's), dealt to the
+    MPI rank groups; every rank gets the measured targets (:func:`measured`).
+    """
+    from eild_lmp.study.cases import run_case, split_world
+
+    cfg, path = load_calibration(path)
+    world, comm, groups, color = split_world(cfg.calibration.ranks_per_case)
+    out = Path(out)
+    cases = case_scenes(cfg, path.parent, params)
+    if world.Get_rank() == 0:
+        (out / "cases").mkdir(parents=True, exist_ok=True)
+    world.Barrier()
+    for k, c in enumerate(cases):
+        if k % groups == color:
+            run_case(c.scene, out / "cases" / c.key, comm, lambda m: None, f"{c.test} seed {c.seed}")
+    world.Barrier()
+    result = None
+    if world.Get_rank() == 0:
+        summaries: dict[str, list[dict]] = {}
+        for c in cases:
+            p = out / "cases" / c.key / "summary.json"
+            summaries.setdefault(c.test, []).append(json.loads(p.read_text()) if p.is_file() else {})
+        result = measured(cfg, summaries)
+    if groups > 1:
+        comm.Free()
+    return world.bcast(result, root=0)
+
+
 def _tell(cfg, study, out: Path, todo, cases, wall_s: float) -> None:
     from optuna.trial import TrialState
 
@@ -196,4 +227,4 @@ def _tell(cfg, study, out: Path, todo, cases, wall_s: float) -> None:
                     + (" (within every tolerance)" if converged(macros) else ""))
 
 
-__all__ = ["run_calibration", "read_trials"]
+__all__ = ["run_calibration", "read_trials", "evaluate_params"]

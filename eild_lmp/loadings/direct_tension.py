@@ -8,7 +8,7 @@ the pull the specimen exerts on the upper grip (the sum of the forces on its sph
 the stress ``P / A`` with the cut cross-section A, the strain the grip's travel over
 the gauge length between the grips. A run is valid when it ruptures away from the
 grips: at least 80 % of its post-peak breaks lie farther than two largest radii from
-either grip.
+either grip (from the edge of the elastic end zone, with ``end_zone_mm``).
 """
 
 from __future__ import annotations
@@ -74,8 +74,8 @@ class DirectTension(LoadingTest):
         "tensile_strength_smoothed_MPa": "the same at the smoothed peak [MPa]",
         "young_modulus_GPa": "tangent modulus in tension, 40-60 % of the peak [GPa]",
         "axial_strain_at_peak": "grip travel over the gauge length at the raw peak [-]",
-        "validity": "gauge_break_fraction (post-peak breaks farther than two largest radii from the grips), "
-                    "valid (>= 80 %), reasons",
+        "validity": "gauge_break_fraction (post-peak breaks farther than two largest radii from the grips, or "
+                    "from the end zone's edge), valid (>= 80 %), reasons",
         "gauge_length_mm, grip_length_mm, area_mm2": "the length between the grips, the grips', the cross-section",
     }
 
@@ -178,7 +178,9 @@ variable        none equal 0
         step = breaks["step"].to_numpy() if len(breaks) else np.empty(0)
         z = breaks["z_m"].to_numpy(float) if len(breaks) else np.empty(0)
         post = step > out["step_at_peak"]
-        inner_lo, inner_hi = g.z_bottom + g.grip_length + g.clearance, g.z_top - g.grip_length - g.clearance
+        # away from the grips, and from an elastic end zone's edge (else the check would hold by construction)
+        reach = g.grip_length + plan.elastic_zone_radius + g.clearance
+        inner_lo, inner_hi = g.z_bottom + reach, g.z_top - reach
         share = float(np.mean((z[post] > inner_lo) & (z[post] < inner_hi))) if post.any() else None
         reasons = []
         if share is None:

@@ -23,8 +23,9 @@ def test_every_example_loads_where_it_is_written(tmp_path):
         written = write_example(e["name"], out)
         assert written[0] == out
         if e["kind"] == "study":
-            Study(out)  # its base scene and claims were written beside it
-            assert (out.parent / "claims.toml").is_file()
+            st = Study(out)  # its base scene and claims were written beside it
+            assert (out.parent / "claims.toml").is_file() == (st.claims_file is not None)
+            assert st.claims_file is not None or e["name"].startswith("macros_")
         else:
             load_scene(out)
 
