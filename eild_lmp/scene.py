@@ -69,7 +69,8 @@ class SpecimenConfig(_Section):
         description="'box': the whole box (a beam, a prism); 'cylinder': a core with its axis along the height "
         "(length_mm = depth_mm = its diameter), for UCS; 'disc': a disc with its axis along the thickness "
         "(length_mm = height_mm = its diameter, depth_mm its thickness), for the Brazilian test. Cut from the "
-        "box packing keeping the spheres wholly inside (rough faces, as Yade's predicates)",
+        "box packing keeping the spheres wholly inside (rough faces, as Yade's predicates); with packing_file the "
+        "file holds the specimen as it is, and the shape gives its nominal diameter and cross-section",
     )
     packing: Literal["dense", "yade_like"] = Field(
         "dense",
@@ -118,8 +119,6 @@ class SpecimenConfig(_Section):
             )
         if self.packing_file is not None and (self.packing != "dense" or self.packing_fraction != "auto"):
             raise ValueError("packing_file replaces generation: give it without packing / packing_fraction")
-        if self.shape != "box" and self.packing_file is not None:
-            raise ValueError(f"shape = {self.shape!r} is cut from a generated packing: give it without packing_file")
         across = {"cylinder": ("length_mm", "depth_mm"), "disc": ("length_mm", "height_mm")}.get(self.shape)
         if across and not math.isclose(getattr(self, across[0]), getattr(self, across[1]), rel_tol=1e-9):
             raise ValueError(
@@ -249,7 +248,7 @@ TEST_SHAPES: dict[str, tuple[str, ...]] = {
 TEST_ONLY_KEYS: dict[str, str] = {
     **{k: "three_point_bending" for k in (
         "loader_radius_mm", "support_inset_radii", "loader_shape", "loader_segments", "bearing_pad_radii",
-        "polygon_contacts", "loader_contact", "elastic_zone_radii", "support_engagement",
+        "loader_contact", "elastic_zone_radii", "support_engagement",
         "engagement_velocity_m_s", "validity")},
     "grip_length_mm": "direct_tension",
 }
@@ -302,8 +301,9 @@ class LoadingConfig(_Section):
     )
     polygon_contacts: Literal["prism", "facets"] = Field(
         "prism",
-        description="'prism': a sphere has one contact with a polygonal loader, at its nearest point; "
-        "'facets': one per triangular facet it overlaps, as Yade (two at an edge of the prism)",
+        description="'prism': a sphere has one contact with a polygonal loader (or a platen), at its nearest point; "
+        "'facets': one per triangular facet it overlaps, as Yade (two at an edge of the prism, or across the "
+        "diagonal of a platen's face)",
     )
     wall_young_GPa: PositiveFloat = Field(80.0, description="loader Young's modulus [GPa]")
     wall_poisson: Annotated[float, Field(gt=0, lt=0.5)] = Field(0.45, description="loader ks/kn (Yade's FrictMat.poisson, which is ks/kn)")

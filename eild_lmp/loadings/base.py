@@ -148,6 +148,10 @@ class LoadingTest:
         """A z range the simulation box must hold besides the spheres (None: the spheres' margin is enough)."""
         return None
 
+    def facet_contacts(self, loading) -> bool:
+        """Loaders touch a sphere once per triangular facet, as Yade's facets (``polygon_contacts``)."""
+        return loading.polygon_contacts == "facets"
+
     def elastic_zone_radius(self, geometry, loading) -> float:
         """Bonds this close to a loader stay elastic [m] (0: none); :meth:`loader_distance` measures it."""
         return float(loading.end_zone_mm) * 1e-3

@@ -107,6 +107,9 @@ class DirectTension(LoadingTest):
     def period(self, geometry: Grips, young: float, density: float) -> float:
         return 2.0 * geometry.height / math.sqrt(young / density)
 
+    def facet_contacts(self, loading) -> bool:
+        return False  # grips are spheres, not loaders
+
     def loader_distance(self, points, geometry: Grips):
         """Distance along z from each point to the nearer grip's inner face [m]."""
         z = np.asarray(points, float)[:, 2]

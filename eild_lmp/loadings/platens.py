@@ -81,13 +81,14 @@ def platen_lines(plan) -> str:
     r = g.prism_radius
     common = (f"{_g(r)} 4 {_g(math.pi / 4)} {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
               f"{_g(plan.wall_ks_over_kn)} {_g(plan.young)} {_g(plan.sphere_ks_over_kn)} {_g(plan.wall_mu)}")
+    facets = " facets" if plan.loader_facets else ""
     return f"""\
 # ---- flat rigid platens: square prisms along y turned 45 degrees (a flat face {2 * g.half_width * 1e3:.6g} mm
-# wide towards the specimen), Yade's sphere-facet contact law (fix eild/wall/polygon of the plugin), just touching
+# wide towards the specimen{", two triangular facets each, as Yade" if plan.loader_facets else ""}), Yade's sphere-facet contact law (fix eild/wall/polygon of the plugin), just touching
 # the spheres; the upper platen moves down at {plan.piston_velocity} m/s from step 0, the lower one is fixed
 variable        pz equal -{_g(plan.piston_velocity)}*step*dt
-fix             w_top all eild/wall/polygon {_g(g.xc)} {_g(g.z_top + g.half_width)} {common} vz -{_g(plan.piston_velocity)}
-fix             w_bot all eild/wall/polygon {_g(g.xc)} {_g(g.z_bottom - g.half_width)} {common} static
+fix             w_top all eild/wall/polygon {_g(g.xc)} {_g(g.z_top + g.half_width)} {common} vz -{_g(plan.piston_velocity)}{facets}
+fix             w_bot all eild/wall/polygon {_g(g.xc)} {_g(g.z_bottom - g.half_width)} {common} static{facets}
 # load = force of the spheres on the upper platen (+z, compression); reaction = force of the lower platen on them
 variable        pload equal f_w_top[3]
 variable        react equal -f_w_bot[3]

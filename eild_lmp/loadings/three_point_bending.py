@@ -46,6 +46,9 @@ class ThreePointBending(LoadingTest):
     def box_z(self, geometry: Geometry):
         return (min(geometry.support_z) - 2 * geometry.loader_radius, geometry.piston_z + 2 * geometry.loader_radius)
 
+    def facet_contacts(self, loading) -> bool:
+        return loading.loader_shape == "polygon" and loading.polygon_contacts == "facets"
+
     def elastic_zone_radius(self, geometry: Geometry, loading) -> float:
         return loading.elastic_zone_radii * geometry.loader_radius if loading.loader_contact == "elastic_zone" else 0.0
 

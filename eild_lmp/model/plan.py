@@ -244,7 +244,7 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         young=float(young),
         sphere_ks_over_kn=float(nu_s),
         elastic_zone_radius=float(test.elastic_zone_radius(geom, load)),
-        loader_facets=load.loader_shape == "polygon" and load.polygon_contacts == "facets",
+        loader_facets=test.facet_contacts(load),
         engagement_velocity=float(load.engagement_velocity_m_s) if load.support_engagement else 0.0,
         test=load.test,
     )
