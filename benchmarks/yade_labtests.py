@@ -80,11 +80,20 @@ def _setup(run: Path, out: Path) -> Path:
         "record_every": plan["record_every"], "smoothing_window_s": plan["smoothing_window"],
         "max_steps": plan["max_steps"], "platens": g, "gauge_lo": [], "gauge_hi": [], "mantle": [],
     }
+    # the packing file's frame: eild-lmp moved the read packing to start at the origin
+    ours = pd.read_csv(run / "particles.csv").iloc[0]
+    f = np.loadtxt(out / "packing.txt", max_rows=1)  # (height, length, depth)
+    off = {"x": f[1] - ours["x_m"], "y": f[2] - ours["y_m"], "z": f[0] - ours["z_m"]}
+    g = dict(g, xc=g["xc"] + off["x"], yc=g["yc"] + off["y"], y_lo=g["y_lo"] + off["y"], y_hi=g["y_hi"] + off["y"],
+             z_top=g["z_top"] + off["z"], z_bottom=g["z_bottom"] + off["z"])
+    setup["platens"] = g
     if s["test"] == "ucs":
         sp = build_specimen(scene)
-        geom = UcsGeometry(**{k: g[k] for k in UcsGeometry.__dataclass_fields__})
+        ours_g = plan["geometry"]  # the groups in eild-lmp's own frame
+        geom = UcsGeometry(**{k: ours_g[k] for k in UcsGeometry.__dataclass_fields__})
         (lo, zl), (hi, zh) = gauge_groups(sp.packing.positions, sp.packing.radii, geom).values()
         (mantle, rho0), = mantle_groups(sp.packing.positions, sp.packing.radii, geom).values()
+        # the mantle's distances about the axis do not move with the frame, nor the gauge length
         setup.update({"gauge_lo": lo.tolist(), "gauge_hi": hi.tolist(), "gauge_length": zh - zl,
                       "mantle": mantle.tolist(), "mantle_reference": rho0})
     path = out / "setup.json"
