@@ -119,3 +119,25 @@ def test_grips_members_and_gauge():
     assert list(low) == [0, 1] and list(up) == [3, 4]
     d = loading_test("direct_tension").loader_distance(np.array([[0, 0, 0.01], [0, 0, 0.04]]), g)
     assert d == pytest.approx([0.0, 0.03])
+
+
+def test_a_lab_study_reports_its_macros_per_shape(tmp_path):
+    from types import SimpleNamespace
+
+    from eild_lmp.study.macros import macro_table, write_macro_report
+
+    def run(value, valid=True):
+        return SimpleNamespace(summary={"test": "direct_tension", "tensile_strength_MPa": value,
+                                        "young_modulus_GPa": 30.0, "validity": {"valid": valid, "reasons":
+                                                                                [] if valid else ["at a grip"]}})
+
+    cases = {(0, "4"): run(5.0), (1, "4"): run(6.0), (2, "4"): run(9.0, valid=False), (0, "inf"): run(7.0)}
+    t = macro_table(cases, "direct_tension", valid_only=True)
+    row = t[(t["shape"] == "4") & (t["key"] == "tensile_strength_MPa")].iloc[0]
+    assert row["n"] == 2 and row["mean"] == 5.5 and row["sd"] == pytest.approx(0.7071, 1e-3)
+    every = macro_table(cases, "direct_tension", valid_only=False)
+    assert every[(every["shape"] == "4") & (every["key"] == "tensile_strength_MPa")].iloc[0]["n"] == 3
+    st = SimpleNamespace(cases=cases, meta={"study": {"name": "m", "base_scene": "dt.toml"}})
+    text = write_macro_report(tmp_path, st).read_text()
+    assert "| valid cases | 2 of 3 | 1 of 1 |" in text and "5.5 +- 0.707 (n 2)" in text
+    assert "replicate 2 shape 4: at a grip" in text  # an invalid case is named, never dropped silently
