@@ -58,6 +58,15 @@ def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
     return (c[idx] - c[lo]) / (idx - lo)
 
 
+def validity_lines(v: dict | None, key: str, what: str) -> list[str]:
+    """The summary's validity line ("valid: 95 % of the ...") and one line per reason."""
+    if not v:
+        return []
+    share = "n/a" if v.get(key) is None else f"{v[key]:.0%}"
+    return ([f"  validity      {'valid' if v['valid'] else 'INVALID'}: {share} of the {what}"]
+            + [f"                - {r}" for r in v["reasons"]])
+
+
 def value_formatter(s: dict):
     """``f(key, fmt, unit)``: a summary value as text, ``n/a`` where missing."""
 
@@ -178,6 +187,13 @@ class LoadingTest:
         raise NotImplementedError
 
     # ---- results
+    def record_frame(self, raw: pd.DataFrame, tensile, shear, **own) -> pd.DataFrame:
+        """``load.csv`` in the order of :attr:`load_columns`: ``own`` columns, the rest from the record."""
+        common = {"load_N": raw["load_N"], "displacement_mm": raw["deflection_m"] * 1e3,
+                  "reaction_N": raw.get("reaction_N"), "broken_tensile": tensile, "broken_shear": shear}
+        return pd.DataFrame({"step": raw["step"].astype(np.int64), "time_s": raw["time_s"],
+                             **{c: own[c] if c in own else common[c] for c in self.load_columns}})
+
     def load_frame(self, raw: pd.DataFrame, tensile: np.ndarray, shear: np.ndarray, plan) -> pd.DataFrame:
         """``load.csv`` from LAMMPS's record (columns named by its title line) and the break counts."""
         raise NotImplementedError

@@ -76,16 +76,8 @@ class Brazilian(LoadingTest):
         from eild_lmp.labtests.brazilian import brazilian_strength
 
         g = plan.geometry
-        return pd.DataFrame({
-            "step": raw["step"].astype(np.int64),
-            "time_s": raw["time_s"],
-            "displacement_mm": raw["deflection_m"] * 1e3,
-            "load_N": raw["load_N"],
-            "tensile_stress_MPa": brazilian_strength(1.0, g.diameter, g.thickness) * raw["load_N"] / 1e6,
-            "reaction_N": raw["reaction_N"],
-            "broken_tensile": tensile,
-            "broken_shear": shear,
-        })
+        return self.record_frame(raw, tensile, shear, tensile_stress_MPa=brazilian_strength(
+            1.0, g.diameter, g.thickness) * raw["load_N"] / 1e6)
 
     def results(self, load: pd.DataFrame, breaks: pd.DataFrame, plan, scene) -> dict:
         from eild_lmp.labtests.brazilian import brazilian_strength

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
+from eild_lmp.loadings.base import LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
 
 
 @dataclass(frozen=True)
@@ -146,17 +146,8 @@ variable        none equal 0
 
     def load_frame(self, raw: pd.DataFrame, tensile, shear, plan) -> pd.DataFrame:
         g = plan.geometry
-        return pd.DataFrame({
-            "step": raw["step"].astype(np.int64),
-            "time_s": raw["time_s"],
-            "axial_strain": raw["deflection_m"] / g.gauge_length,
-            "tensile_stress_MPa": raw["load_N"] / g.area / 1e6,
-            "load_N": raw["load_N"],
-            "displacement_mm": raw["deflection_m"] * 1e3,
-            "reaction_N": raw["reaction_N"],
-            "broken_tensile": tensile,
-            "broken_shear": shear,
-        })
+        return self.record_frame(raw, tensile, shear, axial_strain=raw["deflection_m"] / g.gauge_length,
+                                 tensile_stress_MPa=raw["load_N"] / g.area / 1e6)
 
     def results(self, load: pd.DataFrame, breaks: pd.DataFrame, plan, scene) -> dict:
         from eild_lmp.errors import InputError
@@ -197,12 +188,7 @@ variable        none equal 0
 
     def summary_lines(self, s: dict) -> dict:
         f = value_formatter(s)
-        v = s.get("validity")
-        checks = []
-        if v:
-            share = "n/a" if v["gauge_break_fraction"] is None else f"{v['gauge_break_fraction']:.0%}"
-            checks = [f"  validity      {'valid' if v['valid'] else 'INVALID'}: {share} of the post-peak breaks "
-                      "away from the grips"] + [f"                - {r}" for r in v["reasons"]]
+        checks = validity_lines(s.get("validity"), "gauge_break_fraction", "post-peak breaks away from the grips")
         return {
             "specimen": f", gauge {f('gauge_length_mm')} mm, cross-section {f('area_mm2')} mm^2",
             "results": [f"  strength      {f('tensile_strength_MPa', '{:.3f}', ' MPa')} raw "

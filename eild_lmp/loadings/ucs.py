@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
+from eild_lmp.loadings.base import LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
 from eild_lmp.loadings.platens import Platens, distance_to_platens, place_platens, platen_lines
 
 
@@ -171,20 +171,10 @@ variable        gauge equal 1-(c_zg_hi-c_zg_lo)/{_g(z_hi - z_lo)}
         g = plan.geometry
         axial = raw["gauge_strain"]
         lateral = -raw["lateral_extension"]
-        return pd.DataFrame({
-            "step": raw["step"].astype(np.int64),
-            "time_s": raw["time_s"],
-            "axial_strain": axial,
-            "lateral_strain": lateral,
-            "volumetric_strain": axial + 2.0 * lateral,
-            "axial_stress_MPa": raw["load_N"] / g.area / 1e6,
-            "axial_strain_platen": raw["deflection_m"] / g.height,
-            "load_N": raw["load_N"],
-            "displacement_mm": raw["deflection_m"] * 1e3,
-            "reaction_N": raw["reaction_N"],
-            "broken_tensile": tensile,
-            "broken_shear": shear,
-        })
+        return self.record_frame(raw, tensile, shear, axial_strain=axial, lateral_strain=lateral,
+                                 volumetric_strain=axial + 2.0 * lateral,
+                                 axial_stress_MPa=raw["load_N"] / g.area / 1e6,
+                                 axial_strain_platen=raw["deflection_m"] / g.height)
 
     def results(self, load: pd.DataFrame, breaks: pd.DataFrame, plan, scene) -> dict:
         from eild_lmp.errors import InputError
@@ -233,16 +223,8 @@ variable        gauge equal 1-(c_zg_hi-c_zg_lo)/{_g(z_hi - z_lo)}
                 f"  thresholds    sigma_ci {f('sigma_ci_MPa', '{:.3g}', ' MPa')} (breaks: {f('sigma_ci_breaks_MPa', '{:.3g}', ' MPa')}), "
                 f"sigma_cd {f('sigma_cd_MPa', '{:.3g}', ' MPa')}",
             ],
-            "checks": _validity_lines(s.get("validity"), "end_break_fraction", "pre-peak breaks at the ends"),
+            "checks": validity_lines(s.get("validity"), "end_break_fraction", "pre-peak breaks at the ends"),
         }
-
-
-def _validity_lines(v: dict | None, key: str, what: str) -> list[str]:
-    if not v:
-        return []
-    share = "n/a" if v[key] is None else f"{v[key]:.0%}"
-    return ([f"  validity      {'valid' if v['valid'] else 'INVALID'}: {share} of the {what}"]
-            + [f"                - {r}" for r in v["reasons"]])
 
 
 def end_validity(breaks: pd.DataFrame, step_at_peak: int, g: Platens, end_fraction: float = 0.1,
