@@ -98,13 +98,13 @@ def test_tension_and_compression_see_the_same_elastic_solid(lab_runs):
 
 
 def test_grips_resume_after_a_kill(tmp_path):
-    scene = small_scene(tmp_path, "direct_tension", piston_velocity_m_s=0.01)
+    scene = small_scene(tmp_path, "direct_tension")
     ref = tmp_path / "ref"
     run_cli("run", scene, "--out", ref, "--no-progress", "--checkpoint-every", 1000)
     plain = tmp_path / "plain"
     run_cli("run", scene, "--out", plain, "--no-progress")
     out = tmp_path / "killed"
-    _run_and_kill(scene, out, kill_after=3000)
+    _run_and_kill(scene, out, kill_after=2000)
     run_cli("resume", out, "--no-progress", "--checkpoint-every", 1000)
     for f in ("load.csv", "breaks.csv"):
         assert (plain / f).read_bytes() == (ref / f).read_bytes(), f
