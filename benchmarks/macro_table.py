@@ -54,7 +54,7 @@ def main(dirs: list[str]) -> int:
             v = values(test, key, sh, valid=test != "brazilian")
             means[(key, test, sh)] = v.mean() if len(v) else float("nan")
             cells.append("-" if not len(v) else f"{v.mean():.3g}" + (f" +- {v.std(ddof=1):.2g}" if len(v) > 1 else ""))
-        note = " (all cases: none is valid, docs/labtests.md)" if test == "brazilian" else ""
+        note = " (all cases, valid or not: docs/labtests.md)" if test == "brazilian" else ""
         print(f"| {label}{note} | " + " | ".join(cells) + " |")
     for other, okey, label in (("direct_tension", "tensile_strength_MPa", "UCS / sigma_t"), ("brazilian", "bts_MPa", "UCS / BTS")):
         print(f"| {label} | " + " | ".join(f"{means[('ucs_MPa', 'ucs', s)] / means[(okey, other, s)]:.3g}" for s in shapes)
