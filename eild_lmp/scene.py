@@ -251,6 +251,7 @@ TEST_ONLY_KEYS: dict[str, str] = {
         "loader_contact", "elastic_zone_radii", "support_engagement",
         "engagement_velocity_m_s", "validity")},
     "grip_length_mm": "direct_tension",
+    "jaw_arc_deg": "brazilian",
 }
 #: [loading] keys of the laboratory tests (platens and grips), refused by three-point bending
 LAB_TEST_KEYS = ("end_zone_mm",)
@@ -272,6 +273,13 @@ class LoadingConfig(_Section):
         "auto",
         description="direct tension: the spheres whose centres lie this close to an end of the specimen form "
         "its grip, moved rigidly [mm]; auto = height / 8",
+    )
+    jaw_arc_deg: Annotated[float, Field(ge=0, le=90)] = Field(
+        0.0,
+        description="brazilian: ISRM's curved jaws as rigid caps: the rim spheres (centres within two largest radii "
+        "of the disc's surface) within this arc, centred on the loaded diameter, at the top and at the bottom are "
+        "moved rigidly (the upper cap down at the piston speed, the lower one held) instead of flat platens; "
+        "0 = flat platens [degrees]",
     )
     end_zone_mm: Annotated[float, Field(ge=0)] = Field(
         0.0,

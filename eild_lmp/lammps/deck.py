@@ -127,7 +127,7 @@ def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
         "plugin          load ${plugin}\n"
     )
     test = plan.loading
-    newton, special, integrate = law.newton(), law.special_bonds(), law.integrator(test.integrate_group)
+    newton, special, integrate = law.newton(), law.special_bonds(), law.integrator(test.integrate_group(plan))
     rec_cols, rec_titles = test.record_columns(plan)
     counts, rec_extra, rec_title = law.break_counters(n_bonds)
     carry = ("# ---- the forces of the last step carried over a new run command (a checkpoint, the post-peak\n"
@@ -168,7 +168,7 @@ pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_
 {test.deck_section(specimen, plan)}
 # ---- integration with local non-viscous damping on forces and torques (Yade's NewtonIntegrator)
 {integrate}
-fix             damp {test.integrate_group} damping/cundall {_g(plan.damping)} {_g(plan.damping)}
+fix             damp {test.integrate_group(plan)} damping/cundall {_g(plan.damping)} {_g(plan.damping)}
 
 # ---- measurements: load on the moving loader, displacement (deflection) = its travel
 {counts}

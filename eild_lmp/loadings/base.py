@@ -124,9 +124,6 @@ class LoadingTest:
     ----------
     name : str
         The scene's ``[loading] test``.
-    integrate_group : str
-        The LAMMPS group that is integrated and damped (``all`` unless some
-        spheres are moved rigidly, as grips are).
     load_columns : tuple of str
         The columns of ``load.csv`` after ``step, time_s``.
     summary_keys : dict
@@ -137,7 +134,6 @@ class LoadingTest:
     """
 
     name = ""
-    integrate_group = "all"
     load_columns: tuple[str, ...] = ()
     summary_keys: dict[str, str] = {}
     curves: tuple[tuple[str, str, str], ...] = ()
@@ -170,6 +166,10 @@ class LoadingTest:
         raise NotImplementedError
 
     # ---- deck
+    def integrate_group(self, plan) -> str:
+        """The LAMMPS group that is integrated and damped: ``all`` unless some spheres are moved rigidly (grips)."""
+        return "all"
+
     def system_section(self, specimen, plan) -> str:
         """LAMMPS lines of the system part (kept by a restart file: groups of spheres)."""
         return ""

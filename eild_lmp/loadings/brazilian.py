@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import LoadingTest, peak_summary, value_formatter
+from eild_lmp.loadings.base import LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
 from eild_lmp.loadings.platens import Platens, distance_to_platens, place_platens, platen_lines
 
 
@@ -30,6 +30,18 @@ class BrazilianGeometry(Platens):
     diameter: float = 0.0
     thickness: float = 0.0
     zc: float = 0.0
+    jaw_arc_deg: float = 0.0
+    rim: float = 0.0
+
+    def jaw_members(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Indices of the spheres of the lower and the upper jaw: rim spheres within the arc of each."""
+        dx, dz = positions[:, 0] - self.xc, positions[:, 2] - self.zc
+        rho = np.hypot(dx, dz)
+        rim = rho >= 0.5 * self.diameter - self.rim
+        # angle from the loaded (vertical) diameter
+        off = np.degrees(np.arctan2(np.abs(dx), np.abs(dz)))
+        within = rim & (off <= 0.5 * self.jaw_arc_deg)
+        return np.flatnonzero(within & (dz < 0)), np.flatnonzero(within & (dz > 0))
 
 
 class Brazilian(LoadingTest):
@@ -57,8 +69,17 @@ class Brazilian(LoadingTest):
     def geometry(self, scene, specimen) -> BrazilianGeometry:
         p = place_platens(specimen.packing.positions, specimen.contact_radii, specimen.packing.box)
         sp = scene.specimen
-        return BrazilianGeometry(**vars(p), diameter=sp.length_mm * 1e-3, thickness=sp.depth_mm * 1e-3,
-                                 zc=float(0.5 * specimen.packing.box[2]))
+        g = BrazilianGeometry(**vars(p), diameter=sp.length_mm * 1e-3, thickness=sp.depth_mm * 1e-3,
+                              zc=float(0.5 * specimen.packing.box[2]), jaw_arc_deg=float(scene.loading.jaw_arc_deg),
+                              rim=2.0 * float(specimen.packing.radii.max()))
+        if g.jaw_arc_deg:
+            low, up = g.jaw_members(specimen.packing.positions)
+            if not len(low) or not len(up):
+                from eild_lmp.errors import InputError
+
+                raise InputError(f"[loading] jaw_arc_deg = {g.jaw_arc_deg:g} holds no rim sphere at the top or the "
+                                 "bottom of the disc: make it wider")
+        return g
 
     def period(self, geometry, young: float, density: float) -> float:
         return 2.0 * geometry.height / np.sqrt(young / density)
@@ -66,8 +87,34 @@ class Brazilian(LoadingTest):
     def loader_distance(self, points, geometry):
         return distance_to_platens(points, geometry)
 
+    def integrate_group(self, plan) -> str:
+        return "mobile" if plan.geometry.jaw_arc_deg else "all"
+
+    def system_section(self, specimen, plan) -> str:
+        g = plan.geometry
+        if not g.jaw_arc_deg:
+            return ""
+        low, up = g.jaw_members(specimen.packing.positions)
+        return (f"# ---- the jaws: the rim spheres within {g.jaw_arc_deg:g} degrees of the loaded diameter, top and "
+                "bottom, moved rigidly (ISRM's curved jaws)\n" + id_group("jaw_lo", low) + id_group("jaw_hi", up)
+                + "group           jaws union jaw_lo jaw_hi\ngroup           mobile subtract all jaws\n")
+
     def deck_section(self, specimen, plan) -> str:
-        return platen_lines(plan) + "variable        none equal 0\n"
+        if not plan.geometry.jaw_arc_deg:
+            return platen_lines(plan) + "variable        none equal 0\n"
+        v = _g(plan.piston_velocity)
+        return f"""\
+# ---- the upper jaw moves down at {plan.piston_velocity} m/s from step 0, the lower one is held
+variable        pz equal -{v}*step*dt
+fix             hold jaw_lo move linear 0.0 0.0 0.0
+fix             push jaw_hi move linear 0.0 0.0 -{v}
+# load = the disc's push on the upper jaw (compression positive); reaction = its push on the lower one
+compute         f_hi jaw_hi reduce sum fz
+compute         f_lo jaw_lo reduce sum fz
+variable        pload equal c_f_hi
+variable        react equal -c_f_lo
+variable        none equal 0
+"""
 
     def record_columns(self, plan) -> tuple[str, str]:
         return " v_react v_none", " reaction_N unused"
@@ -99,7 +146,7 @@ class Brazilian(LoadingTest):
         if v:
             pct = lambda k: "n/a" if v.get(k) is None else f"{v[k]:.0%}"  # noqa: E731
             checks = [f"  validity      {'valid' if v['valid'] else 'INVALID'}: first breaks at the centre "
-                      f"{pct('central_share')}, pre-peak breaks under the platens {pct('platen_break_fraction')}, "
+                      f"{pct('central_share')}, pre-peak breaks at the loaders {pct('platen_break_fraction')}, "
                       f"post-peak breaks on the loaded diameter {pct('diametral_break_fraction')}"]
             checks += [f"                - {r}" for r in v["reasons"]]
         return {
@@ -133,8 +180,8 @@ def disc_validity(breaks: pd.DataFrame, step_at_peak: int, g: BrazilianGeometry)
         reasons.append(f"only {c['central_share']:.0%} of the first {c['first_breaks']} breaks lie within half a "
                        "radius of the centre (at least 50 % required): the crack did not start at the centre")
     if platen is not None and platen > 0.21:
-        reasons.append(f"{platen:.0%} of the pre-peak breaks lie within D/10 of a platen (at most 21 %, twice a "
-                       "uniform spread): the disc crushed under the platens")
+        reasons.append(f"{platen:.0%} of the pre-peak breaks lie within D/10 of a platen or jaw (at most 21 %, "
+                       "twice a uniform spread): the disc crushed under the loaders")
     if split is None:
         reasons.append("no break after the peak: the fracture cannot be located")
     elif split < 0.63:

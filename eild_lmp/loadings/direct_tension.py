@@ -60,7 +60,6 @@ class DirectTension(LoadingTest):
     """``[loading] test = "direct_tension"``."""
 
     name = "direct_tension"
-    integrate_group = "mobile"
     load_columns = ("axial_strain", "tensile_stress_MPa", "load_N", "displacement_mm", "reaction_N",
                     "broken_tensile", "broken_shear")
     curves = (("axial_strain", "tensile_stress_MPa", "tension"),)
@@ -109,6 +108,9 @@ class DirectTension(LoadingTest):
 
     def facet_contacts(self, loading) -> bool:
         return False  # grips are spheres, not loaders
+
+    def integrate_group(self, plan) -> str:
+        return "mobile"
 
     def loader_distance(self, points, geometry: Grips):
         """Distance along z from each point to the nearer grip's inner face [m]."""

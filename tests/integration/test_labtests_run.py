@@ -14,7 +14,8 @@ from .test_checkpoint import _run_and_kill
 
 SMALL = {  # the examples at half size: the same physics, a tenth of the spheres
     "ucs": ("ucs_cylinder.toml", {"length_mm": 20.0, "depth_mm": 20.0, "height_mm": 40.0}, {}),
-    "brazilian": ("brazilian_disc.toml", {"length_mm": 30.0, "height_mm": 30.0, "depth_mm": 15.0}, {}),
+    "brazilian": ("brazilian_disc.toml", {"length_mm": 30.0, "height_mm": 30.0, "depth_mm": 15.0},
+                  {"jaw_arc_deg": 20.0}),  # 10 degrees of a 30 mm disc hold no rim sphere
     "direct_tension": ("direct_tension_prism.toml", {"length_mm": 20.0, "depth_mm": 20.0, "height_mm": 40.0},
                        {"grip_length_mm": 5.0}),
 }
@@ -116,6 +117,10 @@ def test_bad_lab_geometry_is_refused_before_any_file(tmp_path):
     proc = run_cli("run", scene, "--out", tmp_path / "x", "--no-progress", check=False)
     assert proc.returncode == 2 and "grip_length_mm" in proc.stderr
     assert not (tmp_path / "x").exists()
+    scene = small_scene(tmp_path, "brazilian", jaw_arc_deg=4.0)
+    proc = run_cli("run", scene, "--out", tmp_path / "y", "--no-progress", check=False)
+    assert proc.returncode == 2 and "jaw_arc_deg = 4 holds no rim sphere" in proc.stderr
+    assert not (tmp_path / "y").exists()
 
 
 @pytest.mark.mpi

@@ -141,3 +141,15 @@ def test_a_lab_study_reports_its_macros_per_shape(tmp_path):
     text = write_macro_report(tmp_path, st).read_text()
     assert "| valid cases | 2 of 3 | 1 of 1 |" in text and "5.5 +- 0.707 (n 2)" in text
     assert "replicate 2 shape 4: at a grip" in text  # an invalid case is named, never dropped silently
+
+
+def test_jaws_hold_the_rim_spheres_of_their_arc():
+    from eild_lmp.loadings.brazilian import BrazilianGeometry
+
+    g = BrazilianGeometry(xc=0.0, yc=0.0, z_bottom=-0.02, z_top=0.02, half_width=0.03, y_lo=-0.01, y_hi=0.01,
+                          height=0.04, width=0.04, depth=0.02, diameter=0.04, thickness=0.02, zc=0.0,
+                          jaw_arc_deg=10.0, rim=0.003)
+    pts = np.array([[0, 0, 0.019], [0, 0, -0.019], [0.019 * np.sin(np.radians(4)), 0, 0.019 * np.cos(np.radians(4))],
+                    [0.019 * np.sin(np.radians(6)), 0, 0.019 * np.cos(np.radians(6))], [0, 0, 0.01], [0.019, 0, 0]])
+    low, up = g.jaw_members(pts)
+    assert list(low) == [1] and list(up) == [0, 2]  # 6 degrees off the axis is outside a 10-degree arc; 10 mm is inside
