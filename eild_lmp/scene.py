@@ -556,6 +556,16 @@ def _resolve_paths(data: dict[str, Any], base: Path) -> None:
             sec[key] = str(p if p.is_absolute() else (base / p).resolve())
 
 
+def load_validated(path: str | Path, what: str, model: type[BaseModel]):
+    """A TOML file validated by a pydantic model; every bad key named (:class:`InputError`)."""
+    path = Path(path)
+    data = read_toml(path, what)
+    try:
+        return model.model_validate(data)
+    except ValidationError as err:
+        raise InputError(format_validation_errors(err, what), str(path)) from None
+
+
 def read_toml(path: Path, what: str) -> dict[str, Any]:
     """A TOML file as a dictionary; a missing or malformed file is an :class:`InputError`."""
     if not path.is_file():

@@ -40,7 +40,7 @@ import math
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PositiveInt, field_validator, model_validator
 
 from eild_lmp.errors import InputError
 
@@ -147,14 +147,10 @@ class CalibrationConfig(_Strict):
 
 def load_calibration(path: str | Path) -> tuple[CalibrationConfig, Path]:
     """Read and validate a calibration file; the scenes it names must exist and be valid."""
-    from eild_lmp.scene import format_validation_errors, read_toml
+    from eild_lmp.scene import load_validated
 
     path = Path(path)
-    data = read_toml(path, "calibration file")
-    try:
-        cfg = CalibrationConfig.model_validate(data)
-    except ValidationError as err:
-        raise InputError(format_validation_errors(err, "calibration file"), str(path)) from None
+    cfg = load_validated(path, "calibration file", CalibrationConfig)
     for name, entry in cfg.tests.items():
         scene = path.parent / (entry if isinstance(entry, str) else entry.scene)
         if not scene.is_file():

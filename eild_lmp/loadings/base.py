@@ -46,6 +46,14 @@ def id_group(name: str, ids: np.ndarray, per_line: int = 16) -> str:
     return f"group           {name} id " + " &\n    ".join(chunks) + "\n"
 
 
+#: the summary keys of every test's peak (:func:`peak_summary`), documented once
+PEAK_KEYS: dict[str, str] = {
+    "peak_load_N": "largest raw load record [N]",
+    "peak_load_smoothed_N": "largest trailing mean of the load over the stop rule's window [N]",
+    "step_at_peak": "step of the raw peak",
+}
+
+
 def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
     """Trailing moving average over ``window`` samples (fewer at the start).
 

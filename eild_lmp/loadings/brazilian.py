@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
 from eild_lmp.loadings.platens import Platens, distance_to_platens, place_platens, platen_lines
 
 
@@ -53,9 +53,7 @@ class Brazilian(LoadingTest):
     axis_labels = ("platen displacement [mm]", "indirect tensile stress [MPa]")
     marks = ()
     summary_keys = {
-        "peak_load_N": "largest raw load record [N]",
-        "peak_load_smoothed_N": "largest trailing mean of the load over the stop rule's window [N]",
-        "step_at_peak": "step of the raw peak",
+        **PEAK_KEYS,
         "bts_MPa": "Brazilian tensile strength 2 P / (pi D t) at the raw peak [MPa]",
         "bts_smoothed_MPa": "the same at the smoothed peak [MPa]",
         "displacement_at_peak_mm": "upper platen travel at the raw peak [mm]",

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
 
 
 @dataclass(frozen=True)
@@ -66,9 +66,7 @@ class DirectTension(LoadingTest):
     axis_labels = ("axial strain [-] (extension positive)", "tensile stress [MPa]")
     marks = ()
     summary_keys = {
-        "peak_load_N": "largest raw load record [N]",
-        "peak_load_smoothed_N": "largest trailing mean of the load over the stop rule's window [N]",
-        "step_at_peak": "step of the raw peak",
+        **PEAK_KEYS,
         "tensile_strength_MPa": "direct tensile strength: the raw peak pull over the cross-section [MPa]",
         "tensile_strength_smoothed_MPa": "the same at the smoothed peak [MPa]",
         "young_modulus_GPa": "tangent modulus in tension, 40-60 % of the peak [GPa]",

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import LoadingTest, repr_float as _g, value_formatter as _formatter
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, repr_float as _g, value_formatter as _formatter
 from eild_lmp.model.loading import ThreePointBending as Geometry, flexural_period, three_point_bending
 
 
@@ -22,9 +22,7 @@ class ThreePointBending(LoadingTest):
               ("deflection_mm", "reaction2_N", "support 2"))
     axis_labels = ("deflection [mm]", "force [N]")
     summary_keys = {
-        "peak_load_N": "largest raw load record [N]",
-        "peak_load_smoothed_N": "largest trailing mean of the load over the stop rule's window [N]",
-        "step_at_peak": "step of the raw peak",
+        **PEAK_KEYS,
         "deflection_at_peak_mm": "piston travel at the raw peak [mm]",
         "tensile_strength_MPa": "flexural strength 3 P S / (2 B H^2) at the raw peak [MPa]",
         "tensile_strength_smoothed_MPa": "the same at the smoothed peak [MPa]",

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
 from eild_lmp.loadings.platens import Platens, distance_to_platens, place_platens, platen_lines
 
 
@@ -103,9 +103,7 @@ class Ucs(LoadingTest):
     axis_labels = ("strain [-] (compression positive)", "axial stress [MPa]")
     marks = (("sigma_cd_MPa", "sigma_cd"), ("sigma_ci_MPa", "sigma_ci"))
     summary_keys = {
-        "peak_load_N": "largest raw load record [N]",
-        "peak_load_smoothed_N": "largest trailing mean of the load over the stop rule's window [N]",
-        "step_at_peak": "step of the raw peak",
+        **PEAK_KEYS,
         "ucs_MPa": "uniaxial compressive strength: the raw peak load over the cross-section [MPa]",
         "ucs_smoothed_MPa": "the same at the smoothed peak [MPa]",
         "young_modulus_GPa": "tangent Young's modulus, stress against the gauge strain over 40-60 % of the peak [GPa]",
@@ -207,7 +205,8 @@ variable        gauge equal 1-(c_zg_hi-c_zg_lo)/{_g(z_hi - z_lo)}
         out["validity"] = end_validity(breaks, out["step_at_peak"], g)
         out["definitions"] = ("axial strain between two gauge slices at 1/4 and 3/4 of the height; young_modulus_GPa: tangent at 40-60 % of the peak stress; young_secant_GPa: at 50 %; "
                               "poisson_ratio: -d(lateral)/d(axial) over 40-60 %; sigma_cd: volumetric strain "
-                              "reversal; sigma_ci: crack volumetric strain > 2e-6 (E, nu from 10-30 % of the peak); "
+                              "reversal; sigma_ci: the crack volumetric strain leaves 3 sd of its scatter over 10-30 % of the peak (at "
+                              "least 2e-6; E, nu from that window); "
                               "sigma_ci_breaks: 1 % of the breaks at sigma_cd; stresses from the raw record")
         return out
 

@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
 from eild_lmp.errors import InputError
 
@@ -127,14 +127,10 @@ def load_claims(path: str | Path) -> ClaimFile:
     InputError
         The file is missing, not TOML, or a claim is malformed (the claim and key are named).
     """
-    from eild_lmp.scene import format_validation_errors, read_toml
+    from eild_lmp.scene import load_validated
 
     path = Path(path)
-    data = read_toml(path, "claims file")
-    try:
-        cf = ClaimFile.model_validate(data)
-    except ValidationError as err:
-        raise InputError(format_validation_errors(err, "claims file"), str(path)) from None
+    cf = load_validated(path, "claims file", ClaimFile)
     seen = set()
     for spec in cf.claim:
         if spec.id in seen:
