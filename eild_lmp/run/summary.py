@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import trailing_mean
+from eild_lmp.loadings.base import peak_summary, trailing_mean
 from eild_lmp.model.loading import ThreePointBending
 
 __all__ = ["trailing_mean", "load_results", "break_results", "cumulative_modes", "break_modes"]
@@ -35,25 +35,20 @@ def load_results(load: pd.DataFrame, geometry: ThreePointBending, smooth_records
     smooth_records
         Moving-average window [records].
     """
+    pk = peak_summary(load, smooth_records, "deflection_mm")
     if len(load) == 0:
-        return {"peak_load_N": float("nan")}
-    p = load["load_N"].to_numpy(float)
-    i = int(np.nanargmax(p))
-    sm = trailing_mean(p, smooth_records)
-    full = np.arange(len(p)) >= smooth_records - 1
-    sm_full = np.where(full, sm, -np.inf)
-    j = int(np.argmax(sm_full)) if np.any(full) else int(np.argmax(sm))
-    peak, peak_sm = float(p[i]), float(sm[j])
+        return pk
+    # the order summary.json has always had
     return {
-        "peak_load_N": peak,
-        "step_at_peak": int(load["step"].iloc[i]),
-        "time_at_peak_s": float(load["time_s"].iloc[i]),
-        "deflection_at_peak_mm": float(load["deflection_mm"].iloc[i]),
-        "tensile_strength_MPa": geometry.flexural_strength(peak) / 1e6,
-        "peak_load_smoothed_N": peak_sm,
-        "deflection_at_smoothed_peak_mm": float(load["deflection_mm"].iloc[j]),
-        "tensile_strength_smoothed_MPa": geometry.flexural_strength(peak_sm) / 1e6,
-        "final_load_N": float(p[-1]),
+        "peak_load_N": pk["peak_load_N"],
+        "step_at_peak": pk["step_at_peak"],
+        "time_at_peak_s": pk["time_at_peak_s"],
+        "deflection_at_peak_mm": pk["deflection_at_peak_mm"],
+        "tensile_strength_MPa": geometry.flexural_strength(pk["peak_load_N"]) / 1e6,
+        "peak_load_smoothed_N": pk["peak_load_smoothed_N"],
+        "deflection_at_smoothed_peak_mm": pk["deflection_at_smoothed_peak_mm"],
+        "tensile_strength_smoothed_MPa": geometry.flexural_strength(pk["peak_load_smoothed_N"]) / 1e6,
+        "final_load_N": pk["final_load_N"],
         "final_deflection_mm": float(load["deflection_mm"].iloc[-1]),
     }
 
