@@ -13,7 +13,9 @@ study's. A study directory that exists is continued (finished cases are kept), s
 be extended with more replicates later. Options (parts joined by `+`): `none` (Yade's: every
 bond may break, a vertex of each prism touches the beam, fixed supports), `zoneR` (bonds within
 R loader radii of a loader's contact line stay elastic), `padW` (a flat bearing face W loader
-radii wide on each loader), `engage` (the author's support engagement).
+radii wide on each loader), `engage` (the author's support engagement), `caps` (bearing caps), `roll<which>` (`rollpiston`,
+`rollsupports`, `rollall`: those loaders without friction), `rampN` (the piston's speed ramped up over N flexural periods), `predicted` (Yade's
+damping velocity).
 """
 
 from __future__ import annotations
@@ -28,8 +30,10 @@ from _common import BIN, ROOT, table
 
 
 def option_overrides(option: str) -> dict:
-    """Scene keys of an option: ``none``, or ``+``-joined parts ``zoneR``, ``padW``, ``engage``."""
-    out = {"loader_contact": "none", "bearing_pad_radii": 0.0, "support_engagement": False}
+    """``[loading]`` keys of an option: ``none``, or ``+``-joined parts ``zoneR``, ``padW``, ``engage``,
+    ``caps`` (bearing caps), ``roll<which>`` (rolling_loaders), ``rampN`` (``predicted`` is a ``[solver]`` part: :func:`solver_overrides`)."""
+    out = {"loader_contact": "none", "bearing_pad_radii": 0.0, "support_engagement": False,
+           "rolling_loaders": "none", "piston_ramp_periods": 0.0, "bearings": "prisms"}
     if option == "none":
         return out
     for part in option.split("+"):
@@ -39,9 +43,21 @@ def option_overrides(option: str) -> dict:
             out["bearing_pad_radii"] = float(part[3:])
         elif part == "engage":
             out["support_engagement"] = True
-        else:
-            raise SystemExit(f"unknown option part {part!r} (none, zoneR, padW, engage, joined by +)")
+        elif part == "caps":
+            out["bearings"] = "caps"
+        elif part.startswith("roll"):
+            out["rolling_loaders"] = part[4:]
+        elif part.startswith("ramp"):
+            out["piston_ramp_periods"] = float(part[4:])
+        elif part != "predicted":
+            raise SystemExit(f"unknown option part {part!r} (none, zoneR, padW, engage, caps, rollpiston|rollsupports|rollall, rampN, predicted, "
+                             "joined by +)")
     return out
+
+
+def solver_overrides(option: str) -> dict:
+    """``[solver]`` keys of an option: Yade's damping velocity with the part ``predicted``."""
+    return {"damping_velocity": "predicted" if "predicted" in option.split("+") else "half_step"}
 
 
 def study_file(base_study: Path, option: str, directory: Path) -> Path:
@@ -57,6 +73,7 @@ def study_file(base_study: Path, option: str, directory: Path) -> Path:
         if st.get(key):
             st[key] = str((base_study.parent / st[key]).resolve())
     data.setdefault("overrides", {}).setdefault("loading", {}).update(option_overrides(option))
+    data["overrides"].setdefault("solver", {}).update(solver_overrides(option))
     data["overrides"].pop("output", None)  # no trajectories: the table needs none
     path = directory / f"study_{option}.toml"
     path.write_text(tomli_w.dumps(data))

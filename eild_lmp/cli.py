@@ -222,6 +222,7 @@ def _cmd_plot_heterogeneity(args) -> int:
 
 
 def _cmd_plan(args) -> int:
+    from eild_lmp.loadings import loading_test
     from eild_lmp.model.resources import check_resources, estimate_resources, machine_memory_mb
     from eild_lmp.scene import load_scene
 
@@ -230,6 +231,11 @@ def _cmd_plan(args) -> int:
         raise InputError(f"--ranks must be >= 1, got {args.ranks}")
     print(f"{scene.name}: estimate before building (conservative; see eild_lmp.model.resources)")
     print(estimate_resources(scene, args.ranks).format())
+    line, warning = loading_test(scene.loading.test).resolution(scene)
+    if line:
+        print(f"  resolution    {line}")
+    if warning:
+        print(f"  WARNING       {warning}")
     print(f"  this machine  {machine_memory_mb() / 1024:.3g} GiB of memory")
     check_resources(scene, args.ranks, source=args.scene)
     return 0

@@ -249,7 +249,8 @@ TEST_ONLY_KEYS: dict[str, str] = {
     **{k: "three_point_bending" for k in (
         "loader_radius_mm", "support_inset_radii", "loader_shape", "loader_segments", "bearing_pad_radii",
         "loader_contact", "elastic_zone_radii", "support_engagement",
-        "engagement_velocity_m_s", "validity")},
+        "engagement_velocity_m_s", "validity", "rolling_loaders", "piston_ramp_periods", "bearings",
+        "cap_width_diameters")},
     "grip_length_mm": "direct_tension",
     "jaw_arc_deg": "brazilian",
 }
@@ -336,6 +337,33 @@ class LoadingConfig(_Section):
     engagement_velocity_m_s: Annotated[float, Field(gt=0, le=10)] = Field(
         0.01, description="largest support speed of the engagement [m/s] (the author's maxVel)"
     )
+    rolling_loaders: Literal["none", "piston", "supports", "all"] = Field(
+        "none",
+        description="three-point-bending loaders that roll freely, pushing along their contact normals only (no "
+        "friction), as the rollers of a fully articulated fixture (ASTM C1161): 'none' (Yade's: every loader has the "
+        "loader friction), 'piston', 'supports', 'all'. A piston with friction pushes the beam sideways at its top "
+        "while a support's friction holds it at the bottom: a couple over the beam's height that unloads a support. "
+        "Supports without friction leave nothing to hold the beam along x (there is no gravity), and it can bounce "
+        "off them (docs/study.md, 'Valid by design')",
+    )
+    bearings: Literal["prisms", "caps"] = Field(
+        "prisms",
+        description="'prisms': the loaders are rigid prisms that touch the beam's face (Yade's); 'caps': each loader "
+        "holds the spheres of a strip of the face, cap_width_diameters wide across the whole thickness, whose "
+        "outer surface lies within one largest sphere radius of the face (a capped or ground bearing): the piston's "
+        "strip moves down, support 1's is pinned, support 2's is held along z only (a roller), and the piston's moves "
+        "freely across the load, so that no friction couple forms, the beam cannot roll about its long axis on a "
+        "few rough contacts, and each load acts over a strip centred on its line (docs/study.md, 'Valid by design')",
+    )
+    cap_width_diameters: Annotated[float, Field(gt=0, le=20)] = Field(
+        2.0, description="width of each bearing cap along the beam [largest sphere diameters] (bearings = 'caps')"
+    )
+    piston_ramp_periods: Annotated[float, Field(ge=0, le=100)] = Field(
+        0.0,
+        description="the piston's speed rises linearly from 0 to piston_velocity_m_s over this many first "
+        "flexural periods of the beam (eild_lmp.model.loading.flexural_period), then stays; 0 = full speed from "
+        "step 0 (Yade's), which strikes the beam and sets it rocking",
+    )
     stop: StopConfig = StopConfig()
     validity: ValidityConfig = ValidityConfig()
 
@@ -357,6 +385,10 @@ class LoadingConfig(_Section):
     def _engagement_needs_polygons(self) -> "LoadingConfig":
         if self.support_engagement and self.loader_shape != "polygon":
             raise ValueError("support_engagement drives polygonal loaders: set loader_shape = \"polygon\"")
+        if self.bearings == "caps" and (self.bearing_pad_radii or self.support_engagement
+                                        or self.rolling_loaders != "none"):
+            raise ValueError("bearings = 'caps' holds the face's spheres: it has no bearing_pad_radii, "
+                             "support_engagement or rolling_loaders (the caps are free across the load already)")
         if self.bearing_pad_radii and (self.loader_shape != "polygon" or self.loader_segments % 2):
             raise ValueError("bearing_pad_radii needs loader_shape = \"polygon\" with an even loader_segments")
         return self

@@ -173,6 +173,11 @@ class LoadingTest:
         """Distance of points (n, 3) from the nearest loader's face [m]."""
         raise NotImplementedError
 
+    def resolution(self, scene) -> tuple[str | None, str | None]:
+        """How finely the specimen resolves the test, from the scene alone: a line for ``eild-lmp plan`` and a
+        warning where the measurements show a valid test cannot be expected (None: nothing to say)."""
+        return None, None
+
     # ---- deck
     def integrate_group(self, plan) -> str:
         """The LAMMPS group that is integrated and damped: ``all`` unless some spheres are moved rigidly (grips)."""

@@ -9,8 +9,16 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, repr_float as _g, value_formatter as _formatter
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, repr_float as _g, value_formatter as _formatter
 from eild_lmp.model.loading import ThreePointBending as Geometry, flexural_period, three_point_bending
+
+
+#: below this beam height in largest sphere diameters no set-up tried gave valid tests reliably
+#: (docs/study.md, "Resolution"): at 5.3 (the quarter-size paper beam, Yade-like packing) 1 of 8 cases
+#: with bearing caps and 0 of 8 with the earlier pads were valid, and on the dense small beam shape 2
+#: ruptured off mid-span in 2 of 2 (shapes 4, 6, inf valid); at 10.7 (half size, the Yade medium beams)
+#: the caps were valid
+MIN_HEIGHT_DIAMETERS = 8.0
 
 
 class ThreePointBending(LoadingTest):
@@ -34,9 +42,31 @@ class ThreePointBending(LoadingTest):
     def geometry(self, scene, specimen) -> Geometry:
         load = scene.loading
         loader_r = None if load.loader_radius_mm == "auto" else load.loader_radius_mm * 1e-3
-        return three_point_bending(specimen.packing.positions, specimen.contact_radii, loader_r,
-                                   load.support_inset_radii, radii=specimen.packing.radii, shape=load.loader_shape,
-                                   segments=load.loader_segments, pad_radii=load.bearing_pad_radii)
+        caps = load.bearings == "caps"
+        g = three_point_bending(specimen.packing.positions, specimen.contact_radii, loader_r,
+                                load.support_inset_radii, radii=specimen.packing.radii,
+                                shape="caps" if caps else load.loader_shape, segments=load.loader_segments,
+                                pad_radii=load.bearing_pad_radii,
+                                cap_width=load.cap_width_diameters * 2.0 * float(specimen.packing.radii.max()))
+        if caps and not all(len(m) for m in g.cap_members(specimen.packing.positions, specimen.packing.radii)):
+            from eild_lmp.errors import InputError
+
+            raise InputError(f"[loading] cap_width_diameters = {load.cap_width_diameters:g} holds no sphere under a "
+                             "loader: make it wider")
+        return g
+
+    def resolution(self, scene) -> tuple[str | None, str | None]:
+        sp = scene.specimen
+        d = 2.0 * sp.radius_max_mm
+        n_h, n_b = sp.height_mm / d, sp.depth_mm / d
+        line = (f"beam height {sp.height_mm:g} mm = {n_h:.3g} largest sphere diameters, thickness {n_b:.3g} "
+                f"(a valid test needs at least {MIN_HEIGHT_DIAMETERS:g} across the height)")
+        if n_h >= MIN_HEIGHT_DIAMETERS:
+            return line, None
+        return line, (f"the beam is {n_h:.3g} largest sphere diameters high ({sp.height_mm:g} mm, spheres up to "
+                      f"{d:g} mm): below {MIN_HEIGHT_DIAMETERS:g} ({MIN_HEIGHT_DIAMETERS * d:g} mm) the tests measured "
+                      "so far were often invalid (ruptures off mid-span, supports unloading): read the summary's "
+                      "validity before its strength (docs/study.md, 'Resolution')")
 
     def period(self, geometry: Geometry, young: float, density: float) -> float:
         return flexural_period(geometry.span, geometry.height, young, density)
@@ -45,7 +75,21 @@ class ThreePointBending(LoadingTest):
         return (min(geometry.support_z) - 2 * geometry.loader_radius, geometry.piston_z + 2 * geometry.loader_radius)
 
     def facet_contacts(self, loading) -> bool:
-        return loading.loader_shape == "polygon" and loading.polygon_contacts == "facets"
+        return (loading.bearings == "prisms" and loading.loader_shape == "polygon"
+                and loading.polygon_contacts == "facets")
+
+    def integrate_group(self, plan) -> str:
+        return "mobile" if plan.geometry.shape == "caps" else "all"
+
+    def system_section(self, specimen, plan) -> str:
+        g = plan.geometry
+        if g.shape != "caps":
+            return ""
+        s1, s2, p = g.cap_members(specimen.packing.positions, specimen.packing.radii)
+        return (f"# ---- bearing caps: the spheres of a strip {2 * g.cap_half_width * 1e3:.6g} mm wide of each face, "
+                f"across the thickness, whose surface lies within {g.cap_depth * 1e3:.6g} mm of the face\n"
+                + id_group("cap_s1", s1) + id_group("cap_s2", s2) + id_group("cap_p", p)
+                + "group           caps union cap_s1 cap_s2 cap_p\ngroup           mobile subtract all caps\n")
 
     def elastic_zone_radius(self, geometry: Geometry, loading) -> float:
         return loading.elastic_zone_radii * geometry.loader_radius if loading.loader_contact == "elastic_zone" else 0.0
@@ -57,10 +101,20 @@ class ThreePointBending(LoadingTest):
 
     def deck_section(self, specimen, plan) -> str:
         g = plan.geometry
+        if g.shape == "caps":
+            return self._caps_section(plan)
+        ramp = plan.piston_ramp
+        start = (f"from step 0, its speed rising linearly from 0 over {ramp:.6g} s" if ramp
+                 else "from step 0")
         head = (f"# ---- loaders along y, radius {g.loader_radius * 1e3:.6g} mm, just touching the beam; span "
-                f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s from step 0.\n")
+                f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s {start}.\n")
+        rolling = [name for name, mu in (("supports", plan.support_mu), ("piston", plan.piston_mu)) if mu != plan.wall_mu]
+        if rolling:
+            head += (f"# The {' and the '.join(rolling)} roll freely: they push along their contact normals only "
+                     "(no friction).\n")
         common = (f"{_g(g.loader_radius)} {g.segments or 4} 0.0 {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
-                  f"{_g(plan.wall_ks_over_kn)} {_g(plan.young)} {_g(plan.sphere_ks_over_kn)} {_g(plan.wall_mu)}")
+                  f"{_g(plan.wall_ks_over_kn)} {_g(plan.young)} {_g(plan.sphere_ks_over_kn)}")
+        sup, pist = f"{common} {_g(plan.support_mu)}", f"{common} {_g(plan.piston_mu)}"
         if g.shape == "polygon":
             # one contact per triangular facet (Yade) or one per prism
             shape = " facets" if plan.loader_facets else ""
@@ -72,12 +126,14 @@ class ThreePointBending(LoadingTest):
             shape = " circle"
             what = "smooth cylinders, one contact per sphere"
         engage = f" engage w_pist {_g(plan.engagement_velocity)}" if plan.engagement_velocity else ""
+        travel = self._travel(plan)[0]
+        ramp_kw = f" ramp {_g(ramp)}" if ramp else ""
         return head + f"""\
 # {what}, with Yade's sphere-facet contact law (fix eild/wall/polygon of the plugin)
-variable        pz equal -{_g(plan.piston_velocity)}*step*dt
-fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {common} static{shape}{engage}
-fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {common} static{shape}{engage}
-fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {common} vz -{_g(plan.piston_velocity)}{shape}
+variable        pz equal {travel}
+fix             w_sup1 all eild/wall/polygon {_g(g.support_x[0])} {_g(g.support_z[0])} {sup} static{shape}{engage}
+fix             w_sup2 all eild/wall/polygon {_g(g.support_x[1])} {_g(g.support_z[1])} {sup} static{shape}{engage}
+fix             w_pist all eild/wall/polygon {_g(g.piston_x)} {_g(g.piston_z)} {pist} vz -{_g(plan.piston_velocity)}{shape}{ramp_kw}
 # load = force of the spheres on the piston (+z); reactions = force of the supports on the beam
 variable        pload equal f_w_pist[3]
 variable        s1 equal -f_w_sup1[3]
@@ -87,6 +143,38 @@ variable        s2 equal -f_w_sup2[3]
 # towards the beam while it carries less than half the load; the deflection adds their mean travel
 variable        supdz equal 0.5*(f_w_sup1[4]+f_w_sup2[4])
 """ if plan.engagement_velocity else "")
+
+    @staticmethod
+    def _travel(plan) -> tuple[str, str]:
+        """LAMMPS expressions of the piston's travel along z and its speed (negative: down) [m, m/s]."""
+        v, ramp = _g(plan.piston_velocity), plan.piston_ramp
+        if not ramp:
+            return f"-{v}*step*dt", f"-{v}"
+        # the plugin's travel: V t^2 / (2 T) while t < T, V (t - T/2) after
+        T = _g(ramp)
+        return (f"-{v}*ternary(step*dt<{T},(step*dt)^2/(2*{T}),step*dt-0.5*{T})",
+                f"-{v}*ternary(step*dt<{T},step*dt/{T},1.0)")
+
+    def _caps_section(self, plan) -> str:
+        g = plan.geometry
+        travel, speed = self._travel(plan)
+        start = f", its speed rising linearly from 0 over {plan.piston_ramp:.6g} s" if plan.piston_ramp else ""
+        return f"""\
+# ---- bearing caps, span {g.span * 1e3:.6g} mm: the piston's cap moves down at {plan.piston_velocity} m/s from step 0{start},
+# free across the load; support 1's cap is pinned, support 2's is held along z and free across it (a roller)
+variable        pz equal {travel}
+variable        pvz equal {speed}
+fix             pin cap_s1 move linear 0.0 0.0 0.0
+fix             roll cap_s2 move linear NULL NULL 0.0
+fix             push cap_p move variable NULL NULL v_pz NULL NULL v_pvz
+# load = the beam's push on the piston's cap (+z); reactions = its push on the supports' caps
+compute         f_p cap_p reduce sum fz
+compute         f_s1 cap_s1 reduce sum fz
+compute         f_s2 cap_s2 reduce sum fz
+variable        pload equal c_f_p
+variable        s1 equal -c_f_s1
+variable        s2 equal -c_f_s2
+"""
 
     def displacement(self, plan) -> str:
         return "-v_pz+v_supdz" if plan.engagement_velocity else "-v_pz"

@@ -38,9 +38,12 @@ class ThreePointBending:
     height, depth : float
         Beam height H and thickness B used in the strength formula [m].
     shape, segments : str, int
-        ``"cylinder"`` or ``"polygon"`` with ``segments`` sides.
+        ``"cylinder"``, ``"polygon"`` with ``segments`` sides, or ``"caps"`` (bearing caps: the
+        spheres of a strip of each face move with their loader, :meth:`cap_members`).
     pad : float
         Width of the flat bearing face of each polygonal loader [m]; 0: none.
+    cap_half_width, cap_depth : float
+        Caps: half the strip's width along x, and how far below the face its spheres' surface may lie [m].
     """
 
     loader_radius: float
@@ -56,6 +59,25 @@ class ThreePointBending:
     shape: str = "cylinder"
     segments: int = 0
     pad: float = 0.0
+    cap_half_width: float = 0.0
+    cap_depth: float = 0.0
+
+    def cap_members(self, positions: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Indices of the spheres of the bearing caps (``shape = "caps"``): support 1, support 2, piston.
+
+        A cap is the strip of the face within ``cap_half_width`` of the loader's line along x whose
+        spheres' outer surface lies within ``cap_depth`` of the face (the beam's lowest or highest
+        sphere surface), across the whole thickness.
+        """
+        x, z = positions[:, 0], positions[:, 2]
+        bottom, top = z - radii, z + radii
+        low = bottom <= bottom.min() + self.cap_depth
+        high = top >= top.max() - self.cap_depth
+
+        def strip(xc, face):
+            return np.flatnonzero(face & (np.abs(x - xc) <= self.cap_half_width))
+
+        return strip(self.support_x[0], low), strip(self.support_x[1], low), strip(self.piston_x, high)
 
     def flexural_strength(self, load: float) -> float:
         """Nominal tensile (flexural) strength ``3 P S / (2 B H^2)`` [Pa] for a load P [N]."""
@@ -188,6 +210,7 @@ def three_point_bending(
     shape: str = "cylinder",
     segments: int = 20,
     pad_radii: float = 0.0,
+    cap_width: float = 0.0,
 ) -> ThreePointBending:
     """Place the supports and the piston around a specimen.
 
@@ -208,6 +231,9 @@ def three_point_bending(
         ``"cylinder"``, or ``"polygon"`` prisms of ``segments`` sides (Yade's facetCylinder).
     pad_radii
         Width of a flat bearing face on each polygonal loader [loader radii] (0: none).
+    cap_width
+        ``shape = "caps"``: width of each bearing cap along the beam [m]; the support axes then lie at
+        least half of it in from the ends, so that a support's cap lies on the beam.
     """
     r_box = contact_radii if radii is None else radii
     lo = (positions - r_box[:, None]).min(axis=0)
@@ -215,15 +241,20 @@ def three_point_bending(
     length, depth, height = hi - lo
     rc = height / 15.0 if loader_radius is None else float(loader_radius)
     pad = pad_radii * rc
-    x1 = lo[0] + support_inset_radii * rc
-    x2 = hi[0] - support_inset_radii * rc
+    inset = max(support_inset_radii * rc, 0.5 * cap_width) if shape == "caps" else support_inset_radii * rc
+    x1 = lo[0] + inset
+    x2 = hi[0] - inset
     xm = 0.5 * (lo[0] + hi[0])
     if x2 <= x1:
         raise ValueError("the supports overlap: the beam is too short for its loaders")
     px, pz, pr = positions[:, 0], positions[:, 2], contact_radii
     if pad and shape != "polygon":
         raise ValueError("a bearing pad needs polygonal loaders")
-    if shape == "polygon":
+    if shape == "caps":
+        # virtual loader axes one radius off the faces: the contact lines are the faces themselves
+        z1 = z2 = float((pz - pr).min() - rc)
+        zp = float((pz + pr).max() + rc)
+    elif shape == "polygon":
         z1 = _touching_z_polygon(px, pz, pr, x1, rc, segments, above=False, pad=pad)
         z2 = _touching_z_polygon(px, pz, pr, x2, rc, segments, above=False, pad=pad)
         zp = _touching_z_polygon(px, pz, pr, xm, rc, segments, above=True, pad=pad)
@@ -247,6 +278,8 @@ def three_point_bending(
         shape=shape,
         segments=int(segments) if shape == "polygon" else 0,
         pad=float(pad),
+        cap_half_width=0.5 * float(cap_width),
+        cap_depth=float(r_box.max()) if shape == "caps" else 0.0,
     )
 
 

@@ -52,6 +52,11 @@ class RunPlan:
         Sphere-sphere contact (after breakage or between unbonded spheres).
     wall_mu : float
         Sphere-loader friction coefficient (the walls' stiffness follows from E and nu of both).
+    support_mu, piston_mu : float
+        Those of the three-point-bending supports and piston: ``wall_mu``, or 0 where they roll freely
+        (``[loading] rolling_loaders``).
+    piston_ramp : float
+        Time over which the piston's speed rises from 0 to ``piston_velocity`` [s]; 0: full speed at once.
     damping : float
         Local (Cundall) damping.
     damping_velocity : str
@@ -115,6 +120,9 @@ class RunPlan:
     engagement_velocity: float = 0.0
     test: str = "three_point_bending"
     damping_velocity: str = "half_step"
+    support_mu: float = 0.0
+    piston_mu: float = 0.0
+    piston_ramp: float = 0.0
 
     @property
     def loading(self):
@@ -179,7 +187,10 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     smooth_records = max(1, int(round(window / (sol.record_every * dt))))
 
     max_defl = geom.height / 40.0 if stop.max_deflection_mm == "auto" else stop.max_deflection_mm * 1e-3
-    max_steps = int(math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
+    # a ramped start travels T/2 less by any time after the ramp T
+    ramp = float(load.piston_ramp_periods * test.period(geom, young, rho))
+    max_steps = int(math.ceil((max_defl / load.piston_velocity_m_s + 0.5 * ramp) / dt)) if ramp else int(
+        math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
     if sol.max_steps is not None:
         max_steps = min(max_steps, sol.max_steps)
 
@@ -251,6 +262,9 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         loader_facets=test.facet_contacts(load),
         engagement_velocity=float(load.engagement_velocity_m_s) if load.support_engagement else 0.0,
         test=load.test,
+        support_mu=0.0 if load.rolling_loaders in ("supports", "all") else float(mu_w),
+        piston_mu=0.0 if load.rolling_loaders in ("piston", "all") else float(mu_w),
+        piston_ramp=ramp,
     )
 
 

@@ -89,6 +89,11 @@ def preflight(scene: Scene, n_ranks: int = 1):
 
     est = check_resources(scene, n_ranks, source=f"scene {scene.name!r}")
     plugin_path()
+    from eild_lmp.loadings import loading_test
+
+    warning = loading_test(scene.loading.test).resolution(scene)[1]
+    if warning:
+        logger.warning(f"scene {scene.name!r}: {warning}")
     return est
 
 

@@ -29,6 +29,32 @@ value. With ``combine = "max_over_min"`` a range or point claim is tested on
 the per-replicate ratio of the largest to the smallest value over its shapes.
 Every variant is reported; the report marks the primary one and never picks
 the variant that passes.
+
+These are the rules of version 1 (``holds``). They cannot fail at small n: a
+prediction interval of three specimens is about +-5 standard deviations wide,
+and "holds" then means "cannot tell". Version 2 (``verdict``, claim files of
+``version = 2``, each claim with a pre-registered ``tolerance`` and its
+reason) gives three verdicts that each some outcome could contradict; every
+interval is the 95 % confidence interval of the mean over the replicates:
+
+range and point claims (an equivalence test)
+    The claim's region is the paper's range (or value) widened by the
+    tolerance on both sides. ``"holds"`` when the interval lies inside it,
+    ``"does not hold"`` when it lies wholly outside, ``"undetermined"`` when
+    it straddles an edge.
+direction claims (an effect of at least the tolerance)
+    ``"holds"`` when the interval lies wholly on the stated side of the
+    threshold (0 for paired differences); ``"does not hold"`` when it lies
+    wholly short of the threshold moved by the tolerance in the stated
+    direction (no effect as large as the smallest that counts, or the reverse);
+    ``"undetermined"`` otherwise. With ``relative = true`` the tolerance is a
+    fraction of the mean of the metric over the pair's first shape (or over
+    the shape, against a threshold).
+
+A claim holds when every shape (or pair) holds, does not hold when one does
+not, and is undetermined otherwise; ``n_to_decide`` is, for an undetermined
+one, the number of replicates whose interval would decide it if the mean
+and standard deviation stayed as measured (None: not at this mean).
 """
 
 from __future__ import annotations
@@ -62,6 +88,8 @@ class _Definition(BaseModel):
     direction: Literal[">", "<"] | None = None
     threshold: float | None = None
     combine: Literal["max_over_min"] | None = None
+    tolerance: float | None = Field(None, ge=0)
+    relative: bool | None = None
 
 
 class ClaimSpec(_Definition):
@@ -69,6 +97,7 @@ class ClaimSpec(_Definition):
     claim: str
     source: str
     primary: str
+    tolerance_reason: str | None = None
     variants: dict[str, _Definition]
 
 
@@ -83,7 +112,7 @@ class ClaimFile(BaseModel):
 
 def _resolve(spec: ClaimSpec, name: str) -> dict:
     """A variant's full definition: the claim's keys with the variant's on top (params merged)."""
-    base = spec.model_dump(exclude={"variants", "id", "claim", "source", "primary"})
+    base = spec.model_dump(exclude={"variants", "id", "claim", "source", "primary", "tolerance_reason"})
     over = spec.variants[name].model_dump(exclude_unset=True)
     params = {**base.get("params", {}), **over.pop("params", {})}
     return {**base, **over, "params": params}
@@ -136,6 +165,9 @@ def load_claims(path: str | Path) -> ClaimFile:
         if spec.id in seen:
             raise InputError(f"claim id {spec.id!r} appears twice", str(path))
         seen.add(spec.id)
+        if cf.version >= 2 and (spec.tolerance is None or not spec.tolerance_reason):
+            raise InputError(f"claim {spec.id!r}: a version-2 claim file gives every claim a tolerance and a "
+                             "tolerance_reason, registered before the runs", str(path))
         if spec.primary not in spec.variants:
             raise InputError(f"claim {spec.id!r}: primary {spec.primary!r} is not one of its variants "
                              f"{sorted(spec.variants)}", str(path))
@@ -186,6 +218,80 @@ def _holds_direction(direction: str, st: dict, threshold: float = 0.0) -> bool |
     return bool(lo > threshold) if direction == ">" else bool(hi < threshold)
 
 
+HOLDS, FAILS, UNDETERMINED = "holds", "does not hold", "undetermined"
+
+
+def _half_width(sd: float, n: int) -> float:
+    from scipy.stats import t
+
+    return float(t.ppf(0.975, n - 1)) * sd / math.sqrt(n)
+
+
+def replicates_to_decide(st: dict, distance: float, n_max: int = 10000) -> int | None:
+    """The fewest replicates whose 95 % CI half-width falls below ``distance`` at the measured sd.
+
+    None when ``distance <= 0`` (the mean sits on a decision boundary) or beyond ``n_max``.
+    """
+    if st.get("sd") is None or distance <= 0:
+        return None
+    if st["sd"] == 0:
+        return 2
+    lo, hi = 2, n_max
+    if _half_width(st["sd"], hi) >= distance:
+        return None
+    while lo < hi:  # the half-width falls with n
+        mid = (lo + hi) // 2
+        if _half_width(st["sd"], mid) < distance:
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+def verdict_region(st: dict, region: tuple[float, float]) -> tuple[str, int | None]:
+    """Version 2, range and point claims: the CI95 against the claim's region ``[lo, hi]``.
+
+    Returns the verdict and, when undetermined, the replicates that would decide it.
+    """
+    if st["ci95"] is None:
+        return UNDETERMINED, None
+    (lo, hi), (rlo, rhi), m = st["ci95"], region, st["mean"]
+    if rlo <= lo and hi <= rhi:
+        return HOLDS, None
+    if hi < rlo or lo > rhi:
+        return FAILS, None
+    inside = rlo <= m <= rhi
+    return UNDETERMINED, replicates_to_decide(st, min(m - rlo, rhi - m) if inside else max(rlo - m, m - rhi))
+
+
+def verdict_direction(st: dict, direction: str, threshold: float, tolerance: float) -> tuple[str, int | None]:
+    """Version 2, direction claims: the CI95 against the threshold and the smallest effect that counts."""
+    if st["ci95"] is None:
+        return UNDETERMINED, None
+    sign = 1.0 if direction == ">" else -1.0
+    lo, hi = sorted((sign * st["ci95"][0], sign * st["ci95"][1]))  # as if the claim were ">"
+    m, th = sign * st["mean"], sign * threshold
+    if lo > th:
+        return HOLDS, None
+    if hi < th + tolerance:
+        return FAILS, None
+    n = [replicates_to_decide(st, d) for d in (m - th, th + tolerance - m) if d > 0]
+    n = [k for k in n if k is not None]
+    return UNDETERMINED, min(n) if n else None
+
+
+def _combine(parts) -> tuple[str, int | None]:
+    """A claim's v2 verdict from its shapes' or pairs' ``(verdict, n_to_decide)``."""
+    parts = list(parts)
+    verdicts = [v for v, _ in parts]
+    if FAILS in verdicts:
+        return FAILS, None
+    if parts and all(v == HOLDS for v in verdicts):
+        return HOLDS, None
+    need = [n for v, n in parts if v == UNDETERMINED]
+    return UNDETERMINED, (None if not need or any(n is None for n in need) else max(need))
+
+
 def _all(verdicts) -> bool | None:
     verdicts = list(verdicts)
     if any(v is False for v in verdicts):
@@ -212,8 +318,10 @@ def evaluate_claims(claims: ClaimFile, runs: dict[tuple[int, str], Any], cases: 
     -------
     list of dict
         One entry per claim and variant: ``id``, ``claim``, ``source``, ``paper``, ``definition``,
-        ``variant``, ``primary``, ``kind``, ``cases``, ``per_shape`` (``{shape: interval_stats + holds}``),
-        ``pairs`` (direction claims with pairs), ``n_excluded_invalid``, ``holds``.
+        ``variant``, ``primary``, ``kind``, ``cases``, ``per_shape`` (``{shape: interval_stats + holds}``,
+        with ``verdict`` and ``n_to_decide`` under version 2), ``pairs`` (direction claims with pairs),
+        ``n_excluded_invalid``, ``holds`` (version 1), ``verdict`` and ``n_to_decide`` (version 2; None
+        without a tolerance), ``tolerance``, ``relative``, ``tolerance_reason``.
     """
     from eild_lmp.study.metrics import METRICS
 
@@ -250,21 +358,42 @@ def evaluate_claims(claims: ClaimFile, runs: dict[tuple[int, str], Any], cases: 
             shapes = d["shapes"] or sorted({s for pair in (d["pairs"] or []) for s in pair})
             entry["n_excluded_invalid"] = {s: excluded.get(s, 0) for s in shapes}
             series = {s: {rep: value(d["metric"], d["params"], rep, s) for rep in reps} for s in shapes}
+            tol = d["tolerance"]
+            entry.update(tolerance=tol, relative=bool(d["relative"]), tolerance_reason=spec.tolerance_reason)
+
+            def v2_direction(st, reference, threshold=0.0):
+                if tol is None:
+                    return None
+                t = tol * abs(reference) if d["relative"] and reference is not None else tol
+                st["verdict"], st["n_to_decide"] = verdict_direction(st, d["direction"], threshold, t)
+                return st["verdict"], st["n_to_decide"]
+
+            def v2_region(st, paper):
+                if tol is None or paper is None:
+                    return None
+                lo, hi = (paper if isinstance(paper, list) else (paper, paper))
+                st["verdict"], st["n_to_decide"] = verdict_region(st, (lo - tol, hi + tol))
+                return st["verdict"], st["n_to_decide"]
+
             if d["kind"] == "direction" and d["pairs"]:
                 entry["pairs"] = {}
+                for s in shapes:
+                    entry["per_shape"][s] = interval_stats(series[s].values())
+                parts = []
                 for a, b in d["pairs"]:
                     diffs = [series[b][rep] - series[a][rep] for rep in reps
                              if series[a][rep] is not None and series[b][rep] is not None]
                     st = interval_stats(diffs)
                     st["holds"] = _holds_direction(d["direction"], st)
+                    parts.append(v2_direction(st, entry["per_shape"][a]["mean"]))
                     entry["pairs"][f"{b} - {a}"] = st
-                for s in shapes:
-                    entry["per_shape"][s] = interval_stats(series[s].values())
                 entry["holds"] = _all(p["holds"] for p in entry["pairs"].values())
             elif d["kind"] == "direction":
+                parts = []
                 for s in shapes:
                     st = interval_stats(series[s].values())
                     st["holds"] = _holds_direction(d["direction"], st, d["threshold"])
+                    parts.append(v2_direction(st, st["mean"], d["threshold"]))
                     entry["per_shape"][s] = st
                 entry["holds"] = _all(st["holds"] for st in entry["per_shape"].values())
             elif d["combine"] == "max_over_min":
@@ -275,17 +404,23 @@ def evaluate_claims(claims: ClaimFile, runs: dict[tuple[int, str], Any], cases: 
                         vals.append(max(v) / min(v))
                 st = interval_stats(vals)
                 st["holds"] = _holds_value(d["kind"], d["paper"], st)
+                parts = [v2_region(st, d["paper"])]
                 entry["per_shape"]["max/min over " + ", ".join(shapes)] = st
                 entry["holds"] = st["holds"]
             else:
+                parts = []
                 for s in shapes:
                     st = interval_stats(series[s].values())
                     paper = _paper_for(d["paper"], s)
                     st["holds"] = None if paper is None else _holds_value(d["kind"], paper, st)
+                    parts.append(v2_region(st, paper))
                     entry["per_shape"][s] = st
                 entry["holds"] = _all(st["holds"] for st in entry["per_shape"].values())
+            parts = [p for p in parts if p is not None]
+            entry["verdict"], entry["n_to_decide"] = _combine(parts) if tol is not None else (None, None)
             out.append(entry)
     return out
 
 
-__all__ = ["ClaimFile", "ClaimSpec", "load_claims", "evaluate_claims", "interval_stats"]
+__all__ = ["ClaimFile", "ClaimSpec", "load_claims", "evaluate_claims", "interval_stats", "verdict_region",
+           "verdict_direction", "replicates_to_decide", "HOLDS", "FAILS", "UNDETERMINED"]

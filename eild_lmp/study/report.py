@@ -30,7 +30,20 @@ def _fmt(x, f="{:.3g}") -> str:
 
 
 def _verdict(v) -> str:
+    """Version 1's ``holds`` (True / False / None) or version 2's verdict text."""
+    if isinstance(v, str):
+        return RED.format(v) if v == "does not hold" else v
     return {True: "holds", False: RED.format("does not hold"), None: "undetermined"}[v]
+
+
+def _verdict2(e) -> str:
+    """Version 2's verdict with the replicates that would decide an undetermined claim."""
+    if e.get("verdict") is None:
+        return "-"
+    text = _verdict(e["verdict"])
+    if e["verdict"] == "undetermined":
+        text += f" (n to decide: {e['n_to_decide']})" if e.get("n_to_decide") else " (not at this mean)"
+    return text
 
 
 def _md_table(header: list[str], rows: list[list[str]]) -> str:
@@ -51,6 +64,13 @@ def _paper(entry) -> str:
     if p is None:
         return {">": "> 0", "<": "< 0"}.get(entry.get("direction"), "direction")
     return str(p)
+
+
+def _tolerance(entry) -> str:
+    if entry.get("tolerance") is None:
+        return "-"
+    t = f"{entry['tolerance']:g}" + (" x the first shape's mean" if entry.get("relative") else "")
+    return f"{t} ({entry['tolerance_reason']})" if entry.get("tolerance_reason") else t
 
 
 def _interval(st, f="{:.3g}") -> str:
@@ -178,8 +198,13 @@ def write_report(study_dir: str | Path, yade_reference: str | Path | None = None
         entries_all = evaluate_claims(cf, st.cases, cases="all")
         write_json(study_dir / "claims.json", {
             "claims_file": meta["claims_file"], "claims_version": cf.version, "registered": cf.registered,
-            "rules": "range: PI95 of one new specimen overlaps the paper's range; point: the paper's value in PI95; "
-                     "direction: CI95 of the mean (paired) statistic wholly on the stated side (eild_lmp.study.claims)",
+            "rules": {"v1 (holds)": "range: PI95 of one new specimen overlaps the paper's range; point: the paper's "
+                                    "value in PI95; direction: CI95 of the mean (paired) statistic wholly on the "
+                                    "stated side",
+                      "v2 (verdict)": "range, point: CI95 of the mean inside the paper's value widened by the "
+                                      "tolerance (holds), wholly outside it (does not hold), else undetermined; "
+                                      "direction: CI95 on the stated side (holds), wholly short of the tolerance "
+                                      "(does not hold), else undetermined (eild_lmp.study.claims)"},
             "claims": entries, "claims_all_cases": entries_all})
 
     figdir = study_dir / "figures"
@@ -212,6 +237,8 @@ def write_report(study_dir: str | Path, yade_reference: str | Path | None = None
     prim = [e for e in entries if e["primary"]]
     prim_all = {e["id"]: e for e in entries_all if e["primary"]}
     counts = {k: sum(e["holds"] is v for e in prim) for k, v in (("holds", True), ("fails", False), ("und", None))}
+    counts2 = {k: sum(e.get("verdict") == k for e in prim) for k in ("holds", "does not hold", "undetermined")}
+    v2 = any(e.get("verdict") is not None for e in prim)
     md = [f"# {meta['study']['name']}: the paper's claims, measured\n",
           meta["study"].get("description", ""), "",
           f"Specimen (replicate {rep}): {first.summary['specimen'].get('packing_source', '')}; "
@@ -226,21 +253,29 @@ def write_report(study_dir: str | Path, yade_reference: str | Path | None = None
           + ("" if n_valid == len(st.cases) else f", {RED.format(str(len(st.cases) - n_valid) + ' invalid')} "
              "(left out of the claims below, listed in the cases table)") + ".", ""]
     if prim:
-        md += [f"**Primary definitions, valid cases: {counts['holds']} of {len(prim)} claims hold, {counts['fails']} do "
-               f"not, {counts['und']} undetermined** (claims file version {cf.version}, registered {cf.registered}).", "",
+        head2 = (f"**Version 2 rule, primary definitions, valid cases: {counts2['holds']} of {len(prim)} claims hold, "
+                 f"{counts2['does not hold']} do not, {counts2['undetermined']} undetermined**; " if v2 else "**")
+        md += [head2 + ("version 1 rule" if v2 else "Primary definitions, valid cases") +
+               f": {counts['holds']} of {len(prim)} claims hold, {counts['fails']} do "
+               f"not, {counts['und']} undetermined{'' if v2 else '**'} (claims file version {cf.version}, "
+               f"registered {cf.registered}).", "",
                "## The paper's claims (primary definitions)\n",
                "Ours: mean over the valid replicates, its 95 % confidence interval (CI) and the 95 % prediction "
                "interval of one new specimen (PI), n replicates; for a direction claim the paired difference "
-               "between shapes, or the metric, against the stated side. The last column evaluates every case, "
-               "valid or not.\n",
-               _md_table(["claim", "paper", "ours", "verdict", "all cases"],
-                         [[f"{e['claim']} ({e['source']})", _paper(e), _ours(e), _verdict(e["holds"]),
-                           _verdict(prim_all[e["id"]]["holds"])] for e in prim]), "",
+               "between shapes, or the metric, against the stated side. Version 2 (the CI against the paper's "
+               "value widened by the claim's pre-registered tolerance) can say 'does not hold' and 'undetermined' "
+               "with the replicates that would decide it at the measured scatter; version 1 (the prediction "
+               "interval) is kept beside it. The last column evaluates every case, valid or not.\n",
+               _md_table(["claim", "paper", "tolerance", "ours", "verdict (v2)", "verdict (v1)", "all cases (v2 / v1)"],
+                         [[f"{e['claim']} ({e['source']})", _paper(e), _tolerance(e), _ours(e), _verdict2(e),
+                           _verdict(e["holds"]),
+                           f"{_verdict2(prim_all[e['id']])} / {_verdict(prim_all[e['id']]['holds'])}"]
+                          for e in prim]), "",
                "## Every definition\n",
                "Each claim's alternatives, as pre-registered; none is preferred for passing.\n",
-               _md_table(["claim", "variant", "definition", "ours", "verdict", "all cases"],
+               _md_table(["claim", "variant", "definition", "ours", "verdict (v2)", "verdict (v1)", "all cases (v2)"],
                          [[e["id"], ("**" + e["variant"] + "** (primary)") if e["primary"] else e["variant"],
-                           e["definition"], _ours(e), _verdict(e["holds"]), _verdict(a["holds"])]
+                           e["definition"], _ours(e), _verdict2(e), _verdict(e["holds"]), _verdict2(a)]
                           for e, a in zip(entries, entries_all)]), ""]
     md += ["## Cases\n",
            "Validity (docs/study.md): mid-span share of the post-peak breaks / least support reaction share before "

@@ -1,5 +1,5 @@
 /* eild-lmp: fix ID group eild/wall/polygon xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi static|vz V [facets]
-              [engage PISTON_FIX VMAX] [pad W] [circle]
+              [engage PISTON_FIX VMAX] [pad W] [circle] [ramp T]
 
    A regular prism with nseg sides along y, its axis at (xc, zc) in the x-z
    plane, vertices at (xc + R sin(t_k), zc + R cos(t_k)), t_k = phase + 2 pi k /
@@ -18,7 +18,10 @@
    du the tangential relative displacement of the contact point in the step
    (sphere velocity, its spin at the contact point, minus the wall velocity).
    The force acts on the sphere at the contact point; the global vector is the
-   total force of the spheres on the wall (fx, fy, fz).
+   total force of the spheres on the wall (fx, fy, fz), then the prism's travel
+   (below), then the first moment along x of the wall's z force, sum of x_c fz
+   over the contact points x_c: divided by fz it is where along the beam the
+   loader's resultant acts (the lever arm of a support, the piston's true line).
 
    Without `facets` a sphere has one contact with the whole prism, at the
    nearest point of the polygon. With `facets` it has one per triangular facet
@@ -41,6 +44,11 @@
    its top and bottom (where a vertex pointed at the beam) and the polygon's
    halves as rounded ends, so that the spheres under it are pushed straight
    along z.
+
+   With `ramp T` (a moving prism) the speed rises linearly from 0 to V over the
+   time T from step 0 and stays V after it: the travel is V t^2 / (2 T), then
+   V (t - T/2). A piston that starts at full speed strikes the beam; over a few
+   of its flexural periods the beam follows it quasi-statically.
 
    With `circle` the loader is a smooth cylinder of radius R (nseg and pad
    unused): one contact per sphere at the nearest point of the circle, with
@@ -87,6 +95,8 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
   facets = 0;
   pad = 0.0;
   circle = 0;
+  ramp = 0.0;
+  vnow = 0.0;
   int iarg = 15;
   if (strcmp(arg[iarg], "static") == 0) {
     iarg += 1;
@@ -104,6 +114,9 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "pad") == 0 && iarg + 1 < narg) {
       pad = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       iarg += 1;
+    } else if (strcmp(arg[iarg], "ramp") == 0 && iarg + 1 < narg) {
+      ramp = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
+      iarg += 1;
     } else if (strcmp(arg[iarg], "engage") == 0 && iarg + 2 < narg) {
       engage = 1;
       id_piston = utils::strdup(arg[iarg + 1]);
@@ -116,16 +129,18 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
   if (radius <= 0 || nseg < 3 || ew <= 0 || es <= 0) error->all(FLERR, "fix eild/wall/polygon: bad geometry or moduli");
   if (engage && (vz != 0.0 || vmax <= 0.0))
     error->all(FLERR, "fix eild/wall/polygon: engage needs a static prism and VMAX > 0");
+  if (ramp < 0.0 || (ramp > 0.0 && vz == 0.0))
+    error->all(FLERR, "fix eild/wall/polygon: ramp needs T >= 0 and a moving prism (vz V)");
   if (pad < 0.0 || (pad > 0.0 && nseg % 2))
     error->all(FLERR, "fix eild/wall/polygon: pad needs W >= 0 and an even number of sides");
   if (circle && (facets || pad > 0.0))
     error->all(FLERR, "fix eild/wall/polygon: a circle has no facets and no pad");
   build_sides();
   vector_flag = 1;
-  size_vector = 4;
+  size_vector = 5;
   global_freq = 1;
   extvector = -1;
-  extlist = new int[4]{1, 1, 1, 0};
+  extlist = new int[5]{1, 1, 1, 0, 1};
   restart_global = 1;
   if (engage) nevery = 1;
   restart_peratom = 1;
@@ -193,11 +208,19 @@ void FixWallPolygon::setup(int vflag)
 
 void FixWallPolygon::post_force(int /*vflag*/)
 {
-  wallforce[0] = wallforce[1] = wallforce[2] = 0.0;
+  wallforce[0] = wallforce[1] = wallforce[2] = wallforce[3] = 0.0;
   force_flag = 0;
   // setup() of a run command evaluates this step again: an engaging support does not move then
   if (engage && !update->setupflag) offset += vengage * update->dt;
-  const double zc = zc0 + vz * update->ntimestep * update->dt + offset;
+  double zc;
+  const double t = update->ntimestep * update->dt;
+  if (ramp > 0.0 && t < ramp) {
+    zc = zc0 + vz * t * t / (2.0 * ramp) + offset;
+    vnow = vz * t / ramp;
+  } else {
+    zc = zc0 + (ramp > 0.0 ? vz * (t - 0.5 * ramp) : vz * update->ntimestep * update->dt) + offset;
+    vnow = vz;
+  }
   if (!near_valid(zc)) build_near(zc);
   double **x = atom->x;
   double *r = atom->radius;
@@ -440,7 +463,7 @@ void FixWallPolygon::facet_contacts(int i, double zc)
 
 void FixWallPolygon::apply(int i, double *slot, bool fresh, const double *n, double pen)
 {
-  double **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
+  double **x = atom->x, **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
   const double ri = atom->radius[i];
   const double kn = 2.0 * ew * (2 * ri) * es * ri / (ew * 2 * ri + es * ri);
   const double ks = (nuw > 0 && nus > 0) ? 2.0 * ew * 2 * ri * nuw * es * ri * nus / (ew * 2 * ri * nuw + es * ri * nus) : 0.0;
@@ -468,7 +491,7 @@ void FixWallPolygon::apply(int i, double *slot, bool fresh, const double *n, dou
   const double arm = ri - 0.5 * pen;
   double wxn[3] = {omega[i][1] * n[2] - omega[i][2] * n[1], omega[i][2] * n[0] - omega[i][0] * n[2],
                    omega[i][0] * n[1] - omega[i][1] * n[0]};
-  double vr[3] = {v[i][0] - arm * wxn[0], v[i][1] - arm * wxn[1], v[i][2] - arm * wxn[2] - vz};
+  double vr[3] = {v[i][0] - arm * wxn[0], v[i][1] - arm * wxn[1], v[i][2] - arm * wxn[2] - vnow};
   const double vn = vr[0] * n[0] + vr[1] * n[1] + vr[2] * n[2];
   if (advance && !fresh)
     for (int k = 0; k < 3; k++) fs[k] -= ks * (vr[k] - vn * n[k]) * update->dt;
@@ -493,6 +516,7 @@ void FixWallPolygon::apply(int i, double *slot, bool fresh, const double *n, dou
     f[i][k] += ftot[k];
     wallforce[k] -= ftot[k];
   }
+  wallforce[3] -= (x[i][0] - arm * n[0]) * ftot[2];
   // torque (-arm n) x f
   torque[i][0] -= arm * (n[1] * ftot[2] - n[2] * ftot[1]);
   torque[i][1] -= arm * (n[2] * ftot[0] - n[0] * ftot[2]);
@@ -503,10 +527,10 @@ double FixWallPolygon::compute_vector(int n)
 {
   if (n == 3) return offset;
   if (force_flag == 0) {
-    MPI_Allreduce(wallforce, wallforce_all, 3, MPI_DOUBLE, MPI_SUM, world);
+    MPI_Allreduce(wallforce, wallforce_all, 4, MPI_DOUBLE, MPI_SUM, world);
     force_flag = 1;
   }
-  return wallforce_all[n];
+  return wallforce_all[n == 4 ? 3 : n];
 }
 
 void FixWallPolygon::grow_arrays(int nmax)

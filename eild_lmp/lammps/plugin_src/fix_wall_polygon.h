@@ -38,6 +38,8 @@ class FixWallPolygon : public Fix {
   static constexpr int NSLOT = 4;
   static constexpr int NSTATE = NSLOT * SLOT;
   double xc, zc0, radius, phase, ylo, yhi, vz;
+  // ramp: the speed rises from 0 to vz over this time [s] (0: full speed from step 0); vnow: this step's
+  double ramp, vnow;
   int nseg, facets;
   // support engagement (the author's ensureBlockEngagement): the prism moves along z at
   // vmax (P/2 - R)/(P/2), P the load on the piston fix, R this prism's reaction
@@ -52,7 +54,8 @@ class FixWallPolygon : public Fix {
   void build_sides();
   double ew, nuw, es, nus, tanphi;
   double **state;
-  double wallforce[3], wallforce_all[3];
+  // fx, fy, fz of the spheres on the wall and the first moment sum x_c fz
+  double wallforce[4], wallforce_all[4];
   int nsum, force_flag;
   bool inside_polygon(double px, double pz, double zc) const;
   void prism_contact(int i, double zc);
