@@ -162,9 +162,15 @@ def claim_output_dir(path: str | os.PathLike, force: bool, markers: tuple[str, .
         ``path`` is a file; or a non-empty directory and ``force`` is not set; or a
         non-empty directory that is not of this kind (never replaced, even with ``force``).
     """
-    from eild_lmp.errors import OutputExistsError
+    from eild_lmp.errors import InputError, OutputExistsError
 
+    if not str(path).strip():
+        # Path("") is the current directory: an unset shell variable in --out "$OUT" must not name it
+        raise InputError("the output path is empty (an unset variable?): name the directory to write")
     path = Path(path).resolve()
+    if force and path.is_dir() and (path == Path.cwd().resolve() or path in Path.cwd().resolve().parents):
+        raise OutputExistsError(f"refusing to replace {path}: it is the current directory or one of its parents "
+                                "(run from elsewhere, or name another output)")
     if path.exists() and not path.is_dir():
         raise OutputExistsError(f"output path exists and is not a directory: {path}")
     if path.is_dir() and any(path.iterdir()):

@@ -13,6 +13,13 @@ from eild_lmp import __version__
 from eild_lmp.errors import EildError, InputError, RunFailedError
 
 
+
+def _out_path(text: str) -> str:
+    """``--out``: a path that names something (an unset shell variable gives "", which is the current directory)."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("the output path is empty (an unset variable?): name the directory to write")
+    return text
+
 def _finish_run(summary: dict, run_dir, last_line: str) -> None:
     """On rank 0: the summary, the scene's automatic AE analysis (no LAMMPS needed), a last line."""
     from eild_lmp.lammps import runtime as rt
@@ -299,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("run", help="build the specimen, write the deck and run it")
     r.add_argument("scene", help="scene file (TOML)")
-    r.add_argument("--out", required=True, help="run directory to create")
+    r.add_argument("--out", required=True, type=_out_path, help="run directory to create")
     r.add_argument("--force", action="store_true", help="replace an existing run directory")
     _progress_options(r)
     r.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
@@ -315,7 +322,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     st = sub.add_parser("study", help="the paper's shape-parameter study: run every case, then the report")
     st.add_argument("study_file", help="study file (TOML), e.g. inputs/paper_study.toml")
-    st.add_argument("--out", required=True, help="study directory (reused: finished cases are not rerun)")
+    st.add_argument("--out", required=True, type=_out_path, help="study directory (reused: finished cases are not rerun)")
     st.add_argument("--scale", type=float, default=None,
                     help="scale the specimen's dimensions by this factor in (0, 1] for a quick look")
     st.add_argument("--replicates", type=int, default=None, metavar="N",
@@ -329,7 +336,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     ca = sub.add_parser("calibrate", help="calibrate micro-parameters to target macro-properties (optuna over MPI)")
     ca.add_argument("calibration_file", help="calibration file (TOML), e.g. inputs/calibration_lac_du_bonnet.toml")
-    ca.add_argument("--out", required=True, help="calibration directory (reused: evaluated cases are not rerun; "
+    ca.add_argument("--out", required=True, type=_out_path, help="calibration directory (reused: evaluated cases are not rerun; "
                                                  "a killed calibration resumes)")
     _progress_options(ca)
     ca.set_defaults(func=_cmd_calibrate)
@@ -342,7 +349,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     pv = sub.add_parser("paraview", help="ParaView files (.vtu + .pvd) of a run: particles, broken bonds, AE events")
     pv.add_argument("run_dir", help="completed run directory (with [output] dump_every for motion)")
-    pv.add_argument("--out", default=None, help="output directory (default RUN_DIR/paraview)")
+    pv.add_argument("--out", default=None, type=_out_path, help="output directory (default RUN_DIR/paraview)")
     pv.add_argument("--every", type=int, default=1, help="use every N-th trajectory frame")
     pv.add_argument("--force", action="store_true", help="replace an existing output directory")
     pv.set_defaults(func=_cmd_paraview)
@@ -355,7 +362,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     d = sub.add_parser("deck", help="write the LAMMPS deck only")
     d.add_argument("scene", help="scene file (TOML)")
-    d.add_argument("--out", required=True, help="deck directory to create")
+    d.add_argument("--out", required=True, type=_out_path, help="deck directory to create")
     d.add_argument("--force", action="store_true", help="replace an existing deck directory")
     d.set_defaults(func=_cmd_deck)
 
@@ -380,14 +387,14 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("replay_dir", help="folder with replay.npz, meta.json, moments_*.txt")
     rp.add_argument("--order", choices=["yade", "natural"], default="yade",
                     help="'yade': Yade's loop-order view (reproduces Yade); 'natural': one consistent step")
-    rp.add_argument("--out", required=True, help="events CSV to write (a .match.json report goes beside it)")
+    rp.add_argument("--out", required=True, type=_out_path, help="events CSV to write (a .match.json report goes beside it)")
     ae_options(rp, None, "spatial window factor lambda (default: the scene's momentRadiusFactor)")
     rp.set_defaults(func=_cmd_ae_replay)
 
     e = sub.add_parser("eild", help="grain edge-interaction lengths of an image and their Weibull fit")
     e.add_argument("image", help="grayscale PNG/TIFF (bright = grain) or, with --labels, a label image")
     e.add_argument("--pixel-size-um", type=float, required=True, help="pixel size [um/px]")
-    e.add_argument("--out", required=True, help="output directory")
+    e.add_argument("--out", required=True, type=_out_path, help="output directory")
     e.add_argument("--s", type=float, default=0.2, help="interaction factor s of eq. 10 (default 0.2)")
     e.add_argument("--threshold", default="otsu", help="'otsu' or a gray value in [0, 1]")
     e.add_argument("--no-watershed", action="store_true", help="do not split touching grains")
@@ -421,7 +428,7 @@ def build_parser() -> argparse.ArgumentParser:
     ex = sub.add_parser("example", help="list the shipped example scenes and studies, or write one",
                         epilog="example:  eild-lmp example three_point_bending_small --out small.toml")
     ex.add_argument("name", nargs="?", default=None, help="example to write (none: list them)")
-    ex.add_argument("--out", default=None, metavar="FILE.toml",
+    ex.add_argument("--out", default=None, type=_out_path, metavar="FILE.toml",
                     help="file to write; the files it reads (base scene, claims) go beside it")
     ex.add_argument("--force", action="store_true", help="replace existing files")
     ex.set_defaults(func=_cmd_example)
@@ -430,7 +437,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="figures 3 and 4 of the paper: alpha_w densities and bond tensile strengths")
     h.add_argument("--scene", default=None, help="scene whose specimen and material to use (default: the small scene)")
     h.add_argument("--shapes", default="2,4,6,inf", help="Weibull shapes, comma separated")
-    h.add_argument("--out", required=True, help="output directory")
+    h.add_argument("--out", required=True, type=_out_path, help="output directory")
     h.add_argument("--force", action="store_true", help="replace existing figures")
     h.set_defaults(func=_cmd_plot_heterogeneity)
     for sp in sub.choices.values():  # also after the command (eild-lmp run -v ...); SUPPRESS keeps the global one

@@ -47,12 +47,33 @@ def _inf_or_positive(value: Any) -> Any:
     return value
 
 
-ShapeValue = Annotated[float, BeforeValidator(_inf_or_positive), Field(gt=0)]
+ShapeValue = Annotated[float, Field(gt=0, allow_inf_nan=True), BeforeValidator(_inf_or_positive)]
 Auto = Literal["auto"]
 
 
 class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+    # finite numbers only (dt_s = inf passed as a positive float); booleans are no numbers (pydantic's lax
+    # mode reads young_GPa = true as 1.0)
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
+
+    @model_validator(mode="before")
+    @classmethod
+    def _no_booleans_as_numbers(cls, data):
+        if isinstance(data, dict):
+            for key, value in data.items():
+                field = cls.model_fields.get(key)
+                if isinstance(value, bool) and field is not None and not _takes_bool(field.annotation):
+                    raise ValueError(f"{key} = {str(value).lower()}: a boolean where a number or a word is expected")
+        return data
+
+
+def _takes_bool(annotation) -> bool:
+    """Whether a field's type admits a boolean (bool itself, or a union or annotation holding it)."""
+    import typing
+
+    if annotation is bool:
+        return True
+    return any(_takes_bool(a) for a in typing.get_args(annotation))
 
 
 class SpecimenConfig(_Section):

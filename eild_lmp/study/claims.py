@@ -43,11 +43,11 @@ range and point claims (an equivalence test)
     ``"does not hold"`` when it lies wholly outside, ``"undetermined"`` when
     it straddles an edge.
 direction claims (an effect of at least the tolerance)
-    ``"holds"`` when the interval lies wholly on the stated side of the
-    threshold (0 for paired differences); ``"does not hold"`` when it lies
-    wholly short of the threshold moved by the tolerance in the stated
-    direction (no effect as large as the smallest that counts, or the reverse);
-    ``"undetermined"`` otherwise. With ``relative = true`` the tolerance is a
+    The threshold (0 for paired differences) moved by the tolerance in the
+    stated direction is the smallest effect that counts. ``"holds"`` when
+    the interval lies wholly beyond it, ``"does not hold"`` when it lies
+    wholly short of it (a smaller effect, none, or the reverse),
+    ``"undetermined"`` when it straddles it. With ``relative = true`` the tolerance is a
     fraction of the mean of the metric over the pair's first shape (or over
     the shape, against a threshold).
 
@@ -265,19 +265,17 @@ def verdict_region(st: dict, region: tuple[float, float]) -> tuple[str, int | No
 
 
 def verdict_direction(st: dict, direction: str, threshold: float, tolerance: float) -> tuple[str, int | None]:
-    """Version 2, direction claims: the CI95 against the threshold and the smallest effect that counts."""
+    """Version 2, direction claims: the CI95 against the smallest effect that counts (threshold + tolerance)."""
     if st["ci95"] is None:
         return UNDETERMINED, None
     sign = 1.0 if direction == ">" else -1.0
     lo, hi = sorted((sign * st["ci95"][0], sign * st["ci95"][1]))  # as if the claim were ">"
-    m, th = sign * st["mean"], sign * threshold
-    if lo > th:
+    edge = sign * threshold + tolerance
+    if lo > edge:
         return HOLDS, None
-    if hi < th + tolerance:
+    if hi < edge:
         return FAILS, None
-    n = [replicates_to_decide(st, d) for d in (m - th, th + tolerance - m) if d > 0]
-    n = [k for k in n if k is not None]
-    return UNDETERMINED, min(n) if n else None
+    return UNDETERMINED, replicates_to_decide(st, abs(sign * st["mean"] - edge))
 
 
 def _combine(parts) -> tuple[str, int | None]:

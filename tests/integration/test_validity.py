@@ -1,6 +1,7 @@
 """Validity in runs: the runner's summary, the elastic zone near the loaders, engaging supports."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -86,6 +87,34 @@ def test_the_paper_scene_at_half_size_is_a_valid_flexural_test(tmp_path):
     data = merge_updates(data, {"name": "paper_half", "specimen": {
         k: sp[k] * 0.5 for k in ("length_mm", "height_mm", "depth_mm")}})
     scene = tmp_path / "paper_half.toml"
+    scene.write_text(tomli_w.dumps(data))
+    run_cli("run", scene, "--out", tmp_path / "run", "--no-progress", timeout=1800)
+    v = json.loads((tmp_path / "run" / "summary.json").read_text())["validity"]
+    assert v["valid"], v["reasons"]
+
+
+DATA = Path(__file__).resolve().parent.parent / "data"
+
+
+@pytest.mark.slow
+def test_the_paper_configuration_is_valid_on_a_held_out_yade_beam(tmp_path):
+    """A packing the set-up was not chosen on (docs/study.md, "Valid by design"): Yade's randomDensePack of
+    the 40 x 120 x 20 mm beam, `make_packing.py 40 120 20 4000 31` (2 701 spheres), shape 4, the paper
+    configuration unchanged: a valid flexural test."""
+    import tomllib
+
+    import tomli_w
+
+    from eild_lmp.scene import merge_updates
+
+    from ..conftest import INPUTS
+
+    data = tomllib.loads((INPUTS / "three_point_bending_paper.toml").read_text())
+    del data["specimen"]["packing"], data["specimen"]["seed"]
+    data = merge_updates(data, {"name": "yade_medium_seed31", "specimen": {
+        "length_mm": 120.0, "height_mm": 40.0, "depth_mm": 20.0, "packing_axes": ["height", "length", "depth"],
+        "packing_file": str(DATA / "yade_medium_seed31.txt")}, "output": {"figures": False}})
+    scene = tmp_path / "heldout.toml"
     scene.write_text(tomli_w.dumps(data))
     run_cli("run", scene, "--out", tmp_path / "run", "--no-progress", timeout=1800)
     v = json.loads((tmp_path / "run" / "summary.json").read_text())["validity"]

@@ -63,3 +63,21 @@ def test_fast_writers_give_the_bytes_of_pandas_and_savetxt(tmp_path):
         np.savetxt(a, rows if fmt != "%d" else rows[:, :1], fmt=fmt)
         write_rows(b, rows if fmt != "%d" else rows[:, :1], fmt)
         assert a.getvalue() == b.getvalue(), fmt
+
+
+def test_an_empty_output_path_or_the_current_directory_is_never_replaced(tmp_path, monkeypatch):
+    from eild_lmp.errors import InputError
+
+    run = tmp_path / "run"
+    run.mkdir()
+    (run / "summary.json").write_text("{}")  # an eild-lmp run directory
+    monkeypatch.chdir(run)
+    for empty in ("", "   "):
+        with pytest.raises(InputError, match="empty"):
+            claim_output_dir(empty, True, ("summary.json",), "a run")
+    # --force naming the current directory, or a parent of it, is refused and nothing is removed
+    for where in (".", run, tmp_path):
+        (tmp_path / "summary.json").write_text("{}")
+        with pytest.raises(OutputExistsError, match="current directory"):
+            claim_output_dir(where, True, ("summary.json",), "a run")
+    assert (run / "summary.json").is_file()

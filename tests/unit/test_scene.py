@@ -116,3 +116,15 @@ def test_resolved_scene_round_trips(small_scene, tmp_path):
     write_scene(p, small_scene)
     again = load_scene(p)
     assert again == small_scene
+
+
+@pytest.mark.parametrize("section, key, value, match", [
+    ("material", "young_GPa", True, "young_GPa = true: a boolean"),
+    ("solver", "dt_s", math.inf, "finite"),
+    ("solver", "dt_s", math.nan, "finite"),
+    ("loading", "piston_velocity_m_s", False, "piston_velocity_m_s = false"),
+])
+def test_booleans_and_non_finite_numbers_are_refused(scene_dict, section, key, value, match):
+    scene_dict[section][key] = value
+    with pytest.raises(InputError, match=match):
+        scene_from_dict(scene_dict)

@@ -139,3 +139,53 @@ def test_claims_file_is_checked(tmp_path):
     bad.write_text(CLAIMS.replace('primary = "raw"', 'primary = "smooth"'))
     with pytest.raises(InputError, match="primary"):
         load_claims(bad)
+
+
+def test_version_2_verdicts_can_fail_and_say_undetermined():
+    from eild_lmp.study.claims import FAILS, HOLDS, UNDETERMINED, verdict_direction, verdict_region
+
+    region = (6.5, 8.5)  # a paper range of 7-8 MPa with a tolerance of 0.5
+    assert verdict_region(interval_stats([7.1, 7.4, 7.6]), region) == (HOLDS, None)
+    assert verdict_region(interval_stats([5.7, 5.9, 5.8]), region) == (FAILS, None)
+    # a wide interval straddling the edge decides nothing, and says how many replicates would
+    v, n = verdict_region(interval_stats([6.0, 8.0, 7.0]), region)
+    assert v == UNDETERMINED and n is not None and n > 3
+    # the wide prediction interval of version 1 would have said "holds" for the second set too
+    assert interval_stats([5.7, 5.9, 5.8])["pi95"][1] < 6.5 and interval_stats([6.0, 8.0, 7.0])["pi95"][0] < 6.5
+    # direction: beyond the smallest effect that counts holds; wholly short of it (or reversed) fails
+    assert verdict_direction(interval_stats([100.0, 120.0, 110.0]), ">", 0.0, 50.0)[0] == HOLDS
+    assert verdict_direction(interval_stats([-10.0, 20.0, 5.0]), ">", 0.0, 50.0)[0] == FAILS
+    assert verdict_direction(interval_stats([10.0, 12.0, 11.0]), ">", 0.0, 50.0)[0] == FAILS  # real but small
+    assert verdict_direction(interval_stats([-30.0, -20.0, -25.0]), "<", 0.0, 5.0)[0] == HOLDS
+    v, n = verdict_direction(interval_stats([100.0, 300.0, 200.0]), ">", 0.0, 50.0)
+    assert v == UNDETERMINED and n == 5  # t(4) 100 / sqrt(5) = 124 < 150 = 200 - 50 < t(3) 100 / 2
+    # one replicate gives no interval
+    assert verdict_region(interval_stats([7.5]), region) == (UNDETERMINED, None)
+
+
+def test_version_2_claims_file_needs_tolerances(tmp_path):
+    cf = load_claims(INPUTS / "claims.toml")
+    assert cf.version == 2 and all(c.tolerance is not None and c.tolerance_reason for c in cf.claim)
+    bad = tmp_path / "v2.toml"
+    bad.write_text(CLAIMS.replace("version = 1", "version = 2"))
+    with pytest.raises(InputError, match="tolerance"):
+        load_claims(bad)
+
+
+def test_version_2_verdicts_in_evaluate_claims(tmp_path):
+    f = tmp_path / "claims.toml"
+    text = CLAIMS.replace("version = 1", "version = 2")
+    text = text.replace('primary = "raw"', 'primary = "raw"\ntolerance = 0.5\ntolerance_reason = "read off a figure"')
+    text = text.replace('primary = "band"', 'primary = "band"\ntolerance = 0.05\nrelative = true\n'
+                        'tolerance_reason = "repeatability"')
+    f.write_text(text)
+    cf = load_claims(f)
+    runs = {(r, "2"): _fake(2.0, 7.4 + 0.1 * r, 1000.0 + r) for r in range(4)}
+    runs.update({(r, "4"): _fake(4.0, 7.6 + 0.1 * r, 1200.0 + 3 * r) for r in range(4)})
+    by = {e["id"]: e for e in evaluate_claims(cf, runs)}
+    assert by["strength"]["verdict"] == "holds" and by["softest"]["verdict"] == "holds"
+    # a stiffening of 1 % of shape 2's (under the 5 % that counts): the direction claim fails under v2
+    runs.update({(r, "4"): _fake(4.0, 12.0 + 0.1 * r, 1010.0 + 0.5 * r) for r in range(4)})
+    by = {e["id"]: e for e in evaluate_claims(cf, runs)}
+    assert by["strength"]["verdict"] == "does not hold" and by["softest"]["verdict"] == "does not hold"
+    assert by["softest"]["holds"] is True  # version 1: any effect on the side counts
