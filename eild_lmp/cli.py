@@ -10,7 +10,7 @@ import argparse
 import sys
 
 from eild_lmp import __version__
-from eild_lmp.errors import EildError, InputError, RunFailedError
+from eild_lmp.errors import EildError, InputError, RunFailedError, RunInterruptedError
 
 
 
@@ -506,6 +506,9 @@ def main(argv=None) -> int:
     except InputError as err:
         _say_error(f"eild-lmp: error: {err}")
         return 2
+    except RunInterruptedError as err:
+        _say_error(f"eild-lmp: {err}")
+        return 128 + err.signum
     except RunFailedError as err:
         _say_error(f"eild-lmp: run failed: {err}")
         return 1

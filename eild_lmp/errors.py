@@ -37,5 +37,13 @@ class RunFailedError(EildError, RuntimeError):
     """A simulation stopped early: instability, lost particles or a LAMMPS error."""
 
 
+class RunInterruptedError(EildError, RuntimeError):
+    """A run stopped by SIGINT or SIGTERM at a safe point; ``signum`` is the signal (exit status 128 + it)."""
+
+    def __init__(self, message: str, signum: int):
+        super().__init__(message)
+        self.signum = int(signum)
+
+
 class PluginUnavailableError(EildError, RuntimeError):
     """The compiled ``bond_style jcfpm`` plugin cannot be loaded; the message says why."""

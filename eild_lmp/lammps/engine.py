@@ -77,6 +77,8 @@ class Engine:
         self._error: BaseException | None = None
         self.error_traceback = ""
         self.abort_reason: str | None = None
+        #: (signal, step) when SIGINT or SIGTERM stopped the run (lammps.runtime.interrupt_handlers)
+        self.interrupted: tuple[int, int] | None = None
         self.stop_reason: str | None = None
         deckdir = str(Path(setup_file).parent.resolve())
         args = ["-var", "deckdir", deckdir, "-var", "outdir", str(outdir)]
@@ -228,6 +230,15 @@ class Engine:
         t0 = time.perf_counter()
         self._variables = {}
         try:
+            sig = rt.signal_seen()
+            if self.size > 1:  # a signal may reach one rank only: every rank must stop at the same step
+                sig = self.comm.allreduce(sig, op=rt.mpi().MAX)
+            if sig and self.interrupted is None:
+                import signal
+
+                self.interrupted = (int(sig), int(step))
+                self.request_abort(f"interrupted by {signal.Signals(sig).name} at step {step}")
+                return
             self._dispatch(int(step))
         except BaseException as err:  # a ctypes callback cannot raise: stop the run instead
             self._error = err

@@ -127,3 +127,51 @@ def collective(fn, comm):
     if err is not None:
         raise err
     return comm.bcast(result, root=0)
+
+
+# ---------------------------------------------------------------------- signals
+#: the first SIGINT or SIGTERM seen during a run (0: none); the engine's hook reads it
+_signal_seen = 0
+
+
+def signal_seen() -> int:
+    """The signal that asked the running simulation to stop (0: none)."""
+    return _signal_seen
+
+
+def interrupt_handlers():
+    """Catch SIGINT and SIGTERM for the duration of a run: the first one asks the run to stop at its next
+    safe point (the engine's hook sees :func:`signal_seen`), a second one ends the process at once.
+
+    A context manager; outside the main thread (where Python cannot set handlers) it does nothing.
+    """
+    import contextlib
+    import signal
+    import threading
+
+    @contextlib.contextmanager
+    def handlers():
+        global _signal_seen
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+        old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+
+        def first(signum, _frame):
+            global _signal_seen
+            _signal_seen = signum
+            # LAMMPS runs in C between the hook's calls: a second signal must not wait for it
+            for s in old:
+                signal.signal(s, signal.SIG_DFL)
+
+        _signal_seen = 0
+        for s in old:
+            signal.signal(s, first)
+        try:
+            yield
+        finally:
+            for s, h in old.items():
+                signal.signal(s, h)
+            _signal_seen = 0
+
+    return handlers()

@@ -23,7 +23,7 @@ from eild_lmp.lammps import runtime as rt
 from eild_lmp.lammps.deck import TRAJ_COLUMNS, DeckFiles, final_frame_command, write_deck
 from eild_lmp.lammps.checkpoint import Checkpoint, read_checkpoint, restore_reporters
 from eild_lmp.lammps.engine import Engine
-from eild_lmp.errors import InputError, RunFailedError
+from eild_lmp.errors import InputError, RunFailedError, RunInterruptedError
 from eild_lmp.model.plan import RunPlan, elastic_zone_bonds, make_plan
 from eild_lmp.ae.live.online import OnlineAE
 from eild_lmp.ae.live.online_plugin import PluginOnlineAE
@@ -381,9 +381,11 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
             logger.warning(w)
     status, failure, info = "completed", None, {}
     try:
-        info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint")
+        with rt.interrupt_handlers():
+            info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint")
         if info["stopped_by"] == "abort":
-            status, failure = "failed", info["abort_reason"]
+            status = "interrupted" if eng.interrupted else "failed"
+            failure = info["abort_reason"]
     except RunFailedError as err:
         status, failure = "failed", str(err)
         try:
@@ -424,8 +426,14 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
         summary["warnings"] = warnings
         if resume:
             summary["resumed_from_step"] = resume.step
+        if eng.interrupted:
+            summary["interrupted"] = {"signal": eng.interrupted[0], "step": eng.interrupted[1],
+                                      "checkpoint": "the last periodic one" if checkpoint_every else None}
         write_json(rd.summary, summary)
     summary = comm.bcast(summary, root=0)
+    if status == "interrupted":
+        more = (" (resume from the last checkpoint with eild-lmp resume)" if checkpoint_every else "")
+        raise RunInterruptedError(f"{failure}: partial outputs kept in {rd.path}{more}", eng.interrupted[0])
     if status == "failed":
         raise RunFailedError(f"{failure} (partial outputs kept in {rd.path})")
     return summary

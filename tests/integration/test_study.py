@@ -51,7 +51,9 @@ def test_quick_study_writes_cases_claims_report_and_figures(quick_study):
     entries = cl["claims"]
     assert sum(e["primary"] for e in entries) == n_claims
     for e in entries:
-        assert set(e) >= {"id", "claim", "paper", "definition", "variant", "primary", "per_shape", "holds"}
+        assert set(e) >= {"id", "claim", "paper", "definition", "variant", "primary", "per_shape", "holds",
+                          "verdict", "n_to_decide", "tolerance"}
+        assert e["verdict"] in ("holds", "does not hold", "undetermined")
         for s in e["per_shape"].values():
             assert set(s) >= {"mean", "ci95", "pi95", "n"}
     # every case's validity is in the cases table; an invalid one is flagged in red
