@@ -377,7 +377,8 @@ class LoadingConfig(_Section):
         "few rough contacts, and each load acts over a strip centred on its line (docs/study.md, 'Valid by design')",
     )
     cap_width_diameters: Annotated[float, Field(gt=0, le=20)] = Field(
-        2.0, description="width of each bearing cap along the beam [largest sphere diameters] (bearings = 'caps')"
+        1.0, description="width of each bearing cap along the beam [largest sphere diameters] (bearings = 'caps'); "
+        "a wider cap holds the beam's end flat over its width, a partial clamp"
     )
     piston_ramp_periods: Annotated[float, Field(ge=0, le=100)] = Field(
         0.0,
