@@ -43,6 +43,8 @@ from eild_lmp.run.summary import break_modes, break_results, cumulative_modes
 
 
 logger = logging.getLogger(__name__)
+#: warnings already given by this process (:func:`preflight`)
+_WARNED: set[str] = set()
 
 #: below the critical time step the stability guard looks every this many load records
 GUARD_RECORDS = 10
@@ -92,8 +94,10 @@ def preflight(scene: Scene, n_ranks: int = 1):
     from eild_lmp.loadings import loading_test
 
     warning = loading_test(scene.loading.test).resolution(scene)[1]
-    if warning:
-        logger.warning(f"scene {scene.name!r}: {warning}")
+    # once per process and only on the world's first rank: a study's cases share their specimen size
+    if warning and warning not in _WARNED and rt.mpi().COMM_WORLD.Get_rank() == 0:
+        _WARNED.add(warning)
+        logger.warning(warning)
     return est
 
 
