@@ -15,9 +15,12 @@ one used and ``srun`` or the system ``mpirun`` can launch the ranks.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
 import os
+import signal
+import threading
 
 from eild_lmp._plugin_sources import LAMMPS_WHEEL, mpich_file
 from eild_lmp.errors import EildError
@@ -139,39 +142,32 @@ def signal_seen() -> int:
     return _signal_seen
 
 
+@contextlib.contextmanager
 def interrupt_handlers():
     """Catch SIGINT and SIGTERM for the duration of a run: the first one asks the run to stop at its next
     safe point (the engine's hook sees :func:`signal_seen`), a second one ends the process at once.
 
     A context manager; outside the main thread (where Python cannot set handlers) it does nothing.
     """
-    import contextlib
-    import signal
-    import threading
+    global _signal_seen
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
 
-    @contextlib.contextmanager
-    def handlers():
+    def first(signum, _frame):
         global _signal_seen
-        if threading.current_thread() is not threading.main_thread():
-            yield
-            return
-        old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
-
-        def first(signum, _frame):
-            global _signal_seen
-            _signal_seen = signum
-            # LAMMPS runs in C between the hook's calls: a second signal must not wait for it
-            for s in old:
-                signal.signal(s, signal.SIG_DFL)
-
-        _signal_seen = 0
+        _signal_seen = signum
+        # LAMMPS runs in C between the hook's calls: a second signal must not wait for it
         for s in old:
-            signal.signal(s, first)
-        try:
-            yield
-        finally:
-            for s, h in old.items():
-                signal.signal(s, h)
-            _signal_seen = 0
+            signal.signal(s, signal.SIG_DFL)
 
-    return handlers()
+    _signal_seen = 0
+    for s in old:
+        signal.signal(s, first)
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+        _signal_seen = 0

@@ -104,10 +104,9 @@ class ThreePointBending(LoadingTest):
         if g.shape == "caps":
             return self._caps_section(plan)
         ramp = plan.piston_ramp
-        start = (f"from step 0, its speed rising linearly from 0 over {ramp:.6g} s" if ramp
-                 else "from step 0")
         head = (f"# ---- loaders along y, radius {g.loader_radius * 1e3:.6g} mm, just touching the beam; span "
-                f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s {start}.\n")
+                f"{g.span * 1e3:.6g} mm.\n# The piston moves at {plan.piston_velocity} m/s from step 0"
+                f"{self._ramp_text(plan)}.\n")
         rolling = [name for name, mu in (("supports", plan.support_mu), ("piston", plan.piston_mu)) if mu != plan.wall_mu]
         if rolling:
             head += (f"# The {' and the '.join(rolling)} roll freely: they push along their contact normals only "
@@ -145,6 +144,11 @@ variable        supdz equal 0.5*(f_w_sup1[4]+f_w_sup2[4])
 """ if plan.engagement_velocity else "")
 
     @staticmethod
+    def _ramp_text(plan) -> str:
+        """The deck comment's words for a ramped piston start ("" without one)."""
+        return f", its speed rising linearly from 0 over {plan.piston_ramp:.6g} s" if plan.piston_ramp else ""
+
+    @staticmethod
     def _travel(plan) -> tuple[str, str]:
         """LAMMPS expressions of the piston's travel along z and its speed (negative: down) [m, m/s]."""
         v, ramp = _g(plan.piston_velocity), plan.piston_ramp
@@ -158,9 +162,8 @@ variable        supdz equal 0.5*(f_w_sup1[4]+f_w_sup2[4])
     def _caps_section(self, plan) -> str:
         g = plan.geometry
         travel, speed = self._travel(plan)
-        start = f", its speed rising linearly from 0 over {plan.piston_ramp:.6g} s" if plan.piston_ramp else ""
         return f"""\
-# ---- bearing caps, span {g.span * 1e3:.6g} mm: the piston's cap moves down at {plan.piston_velocity} m/s from step 0{start},
+# ---- bearing caps, span {g.span * 1e3:.6g} mm: the piston's cap moves down at {plan.piston_velocity} m/s from step 0{self._ramp_text(plan)},
 # free across the load; support 1's cap is pinned, support 2's is held along z and free across it (a roller)
 variable        pz equal {travel}
 variable        pvz equal {speed}

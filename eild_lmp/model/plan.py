@@ -187,7 +187,8 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     smooth_records = max(1, int(round(window / (sol.record_every * dt))))
 
     max_defl = geom.height / 40.0 if stop.max_deflection_mm == "auto" else stop.max_deflection_mm * 1e-3
-    # a ramped start travels T/2 less by any time after the ramp T
+    # a ramped start travels T/2 less by any time after the ramp T (without one, the original expression:
+    # its rounding sets the step count of every existing scene)
     ramp = float(load.piston_ramp_periods * test.period(geom, young, rho))
     max_steps = int(math.ceil((max_defl / load.piston_velocity_m_s + 0.5 * ramp) / dt)) if ramp else int(
         math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
