@@ -24,10 +24,13 @@ PLUGIN_DIR = PACKAGE_DIR / "lammps" / "plugin_src"
 #: the pinned LAMMPS wheel and the version string its headers are built for
 LAMMPS_WHEEL = "lammps[mpi]==2025.7.22.4.0"
 LAMMPS_VERSION = "22 Jul 2025"
-#: preprocessor definitions and flags of the plugin build (-fno-math-errno: sqrt needs no errno
-#: branch; IEEE sqrt is correctly rounded with or without it, so the results are the same)
+#: preprocessor definitions and flags of the plugin build. None of the flags changes a value:
+#: -fno-math-errno: sqrt needs no errno branch (IEEE sqrt is correctly rounded either way);
+#: -fno-trapping-math: no floating-point operation traps (none is ever enabled to), which lets
+#: the compiler compute the bond law's lanes without branches, several bonds per instruction;
+#: -ffp-contract=off: never a fused multiply-add, whose single rounding would change results.
 DEFINES = [("LAMMPS_SMALLBIG", None), ("LAMMPS_VERSION", f'"{LAMMPS_VERSION}"')]
-CXXFLAGS = ["-std=c++17", "-O3", "-fno-math-errno", "-Wall"]
+CXXFLAGS = ["-std=c++17", "-O3", "-fno-math-errno", "-fno-trapping-math", "-ffp-contract=off", "-Wall"]
 #: the build record's file name, written in the directory of the compiled library
 RECORD_NAME = "_jcfpm_build.json"
 

@@ -24,11 +24,24 @@
        then in tension it carries nothing.
      The force f = Fn n + Fs acts as -f on 1 and +f on 2 at the contact point,
        with torques (R_k - p/2) n x (-f), p = R1 + R2 - d.
-   The strain energy 0.5 (Fn^2/kn + |Fs|^2/ks) of the step's forces is kept
-   per bond and returned by single() (compute bond/local engpot), with the
-   extra values b1..b10 = Fn (tension +), |Fs|, status (1 cohesive, 2 broken),
-   kn, ks, Fn_max, Fs_max, tan_phi, d0, bond type (with one type per bond:
-   the bond's id + 1, so one compute gives energies and whose they are). */
+   The strain energy 0.5 (Fn^2/kn + |Fs|^2/ks) of the step's forces is returned
+   by single() (compute bond/local engpot), computed when asked from the Fn and
+   Fs the bond keeps, with the extra values b1..b10 = Fn (tension +), |Fs|,
+   status (1 cohesive, 2 broken), kn, ks, Fn_max, Fs_max, tan_phi, d0, bond type
+   (with one type per bond: the bond's id + 1, so one compute gives energies
+   and whose they are).
+
+   How a step runs (the same results, bit for bit, as the plain loop of earlier
+   versions, checked on the shipped scenes): after each neighbour-list build the
+   bond list becomes one 64-byte record per bond (tag order resolved, state
+   offset, coefficients). A step takes the bonds in blocks of Lanes::N: gathers
+   their atoms' positions, velocities and spins and their state into arrays,
+   computes the law's branch-free arithmetic over the block (law_lanes: several
+   bonds per vector instruction, an AVX2 clone where the CPU has it), then goes
+   through the block bond by bond in bond-list order for the branches (breaks,
+   Mohr-Coulomb) and to sum forces and torques on the atoms in the order they
+   were always summed in. |Fs| is compared with its limit through |Fs|^2 unless
+   the two are too close to tell, so the square root is taken only then. */
 
 #include "bond_jcfpm.h"
 
@@ -45,6 +58,7 @@
 #include "update.h"
 #include "utils.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -143,6 +157,7 @@ void BondJCFpm::coeff(int narg, char **arg)
     setflag[i] = 1;
     count++;
   }
+  coeff_version++;
   if (count == 0) error->all(FLERR, "Incorrect args for bond coefficients");
 }
 
@@ -172,162 +187,481 @@ static inline void cross3(const double *a, const double *b, double *c)
   c[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+void BondJCFpm::build_records()
+{
+  int **bondlist = neighbor->bondlist;
+  const int nb = neighbor->nbondlist;
+  tagint *tag = atom->tag;
+  records.resize(nb);
+  for (int n = 0; n < nb; n++) {
+    Record &r = records[n];
+    r.i1 = bondlist[n][0];
+    r.i2 = bondlist[n][1];
+    if (tag[r.i2] < tag[r.i1]) std::swap(r.i1, r.i2);
+    const int t = bondlist[n][2];
+    r.soff = state->offset(n);
+    r.kn = kn[t];
+    r.ks = ks[t];
+    r.fsmax = fsmax[t];
+    r.tanphi = tanphi[t];
+    r.dnmax = dnmax[t];
+    r.type = t;
+    r.tensile = fnmax[t] > 0.0;
+  }
+  records_map_version = state->map_version;
+  records_coeff_version = coeff_version;
+}
+
 void BondJCFpm::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
-  double **x = atom->x, **v = atom->v, **omega = atom->omega, **f = atom->f, **torque = atom->torque;
-  double *radius = atom->radius;
-  tagint *tag = atom->tag;
-  int **bondlist = neighbor->bondlist;
-  const int nbondlist = neighbor->nbondlist;
-  const int nlocal = atom->nlocal;
-  const int newton_bond = force->newton_bond;
-  const double dt = update->dt;
-  const double step = (double) update->ntimestep;
+  if (neighbor->nbondlist == 0) return;
+  if (records_map_version != state->map_version || records_coeff_version != coeff_version ||
+      (int) records.size() != neighbor->nbondlist)
+    build_records();
   // setup() of every run command evaluates the forces of the current step again:
   // then the state (shear increment, rotation, breaks) must not advance, as LAMMPS's
   // granular contacts do with their history
-  const bool advance = !update->setupflag;
+  if (update->setupflag) {
+    reevaluate_bonds();
+    return;
+  }
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  if (periodic)
+    evflag ? advance_bonds<true, true>() : advance_bonds<true, false>();
+  else
+    evflag ? advance_bonds<false, true>() : advance_bonds<false, false>();
+}
 
-  for (int nb = 0; nb < nbondlist; nb++) {
-    int i1 = bondlist[nb][0], i2 = bondlist[nb][1];
-    const int type = bondlist[nb][2];
-    double *st = state->slot(nb);
-    // Yade's body 1 is the lower tag (the atom that stores the bond in eild-lmp's decks)
-    if (tag[i2] < tag[i1]) std::swap(i1, i2);
+namespace {
+// Whether |Fs| > maxfs can be decided without the square root: true when |Fs|^2 lies clearly
+// below maxfs^2, so far that the correctly rounded sqrt(fs2) cannot exceed maxfs (the margin,
+// 1e-10 relative, is some 10^5 times the rounding of the two products; the bounds on maxfs keep
+// maxfs^2 a normal number). Otherwise the caller
+// takes the square root and compares exactly as the law states it, so the outcome never differs.
+inline bool clearly_within(double fs2, double maxfs)
+{
+  return maxfs > 1e-140 && maxfs < 1e140 && fs2 < maxfs * maxfs * (1.0 - 1e-10);
+}
+}    // namespace
 
+// The law at one step (see the file's head): in blocks of bonds, or bond by bond with periodic
+// axes (the minimum image is taken per bond).
+template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_bonds()
+{
+  const Arrays a = arrays();
+  if (PERIODIC) {
+    for (const Record &r : records) advance_bond<PERIODIC, EVFLAG>(r, a);
+    return;
+  }
+  const int nb = (int) records.size();
+  for (int b0 = 0; b0 < nb; b0 += Lanes::N) advance_block<EVFLAG>(b0, std::min(Lanes::N, nb - b0), a);
+}
+
+// The arithmetic of the law that does not branch, for up to N bonds at once. Inputs and results
+// are arrays over the bonds of a block (structure of arrays), so that the compiler can compute
+// several bonds per instruction; each lane's operations are those of advance_bond, in the same
+// order, and IEEE arithmetic is the same in a vector lane as in a scalar register (no fused
+// multiply-add: the avx2 clone is built without the fma target, and the plugin without
+// -ffast-math), so the results are bit for bit those of advance_bond.
+__attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFpm::Lanes &L, int m, double dt)
+{
+#pragma GCC ivdep
+  for (int k = 0; k < m; k++) {
+    const bool first = L.status[k] == 0.0;
+    const double dx = L.dx[k], dy = L.dy[k], dz = L.dz[k];
+    const double d = sqrt(dx * dx + dy * dy + dz * dz);
+    const double nx = dx / d, ny = dy / d, nz = dz / d;
+    const double r1 = L.r1[k], r2 = L.r2[k];
+    const double pen = r1 + r2 - d;
+    const double ox = L.ox[k], oy = L.oy[k], oz = L.oz[k];
+    const double w1x = L.w1x[k], w1y = L.w1y[k], w1z = L.w1z[k];
+    const double w2x = L.w2x[k], w2y = L.w2y[k], w2z = L.w2z[k];
+    // every value is computed in every lane and the first step's zeros selected after, so that
+    // the loop has no branches
+    const double axc = oy * nz - oz * ny, ayc = oz * nx - ox * nz, azc = ox * ny - oy * nx;
+    const double angle = dt * 0.5 * (ox * (w1x + w2x) + oy * (w1y + w2y) + oz * (w1z + w2z));
+    const double txc = angle * ox, tyc = angle * oy, tzc = angle * oz;
+    const double ax = first ? 0.0 : axc, ay = first ? 0.0 : ayc, az = first ? 0.0 : azc;
+    const double tx = first ? 0.0 : txc, ty = first ? 0.0 : tyc, tz = first ? 0.0 : tzc;
+    const double alpha = (r1 + r2) / d;
+    const double vrx = L.dvx[k] * alpha - r2 * (w2y * nz - w2z * ny) - r1 * (w1y * nz - w1z * ny);
+    const double vry = L.dvy[k] * alpha - r2 * (w2z * nx - w2x * nz) - r1 * (w1z * nx - w1x * nz);
+    const double vrz = L.dvz[k] * alpha - r2 * (w2x * ny - w2y * nx) - r1 * (w1x * ny - w1y * nx);
+    const double vn = vrx * nx + vry * ny + vrz * nz;
+    const double dux = (vrx - vn * nx) * dt, duy = (vry - vn * ny) * dt, duz = (vrz - vn * nz) * dt;
+    const double d0 = L.d0[k];
+    const double D = (first ? d : d0) - d;
+    const double Fn = L.kn[k] * D;
+    const double fxo = L.fx[k], fyo = L.fy[k], fzo = L.fz[k];
+    double fx = first ? 0.0 : fxo, fy = first ? 0.0 : fyo, fz = first ? 0.0 : fzo;
+    {
+      const double cx = fy * az - fz * ay, cy = fz * ax - fx * az, cz = fx * ay - fy * ax;
+      fx -= cx;
+      fy -= cy;
+      fz -= cz;
+    }
+    {
+      const double ks = L.ks[k];
+      const double cx = fy * tz - fz * ty, cy = fz * tx - fx * tz, cz = fx * ty - fy * tx;
+      fx -= cx + ks * dux;
+      fy -= cy + ks * duy;
+      fz -= cz + ks * duz;
+    }
+    const bool cohesive = first | (L.status[k] == 1.0);
+    const double fsmax = L.fsmax[k];
+    L.maxfs[k] = (cohesive ? fsmax : 0.0) + Fn * L.tanphi[k];
+    L.fs2[k] = fx * fx + fy * fy + fz * fz;
+    // the force and the torques' cross product as they are when Fs stays within the limit (almost
+    // always); a bond whose Fs is scaled back has them computed again with the scaled Fs
+    const double gx = Fn * nx + fx, gy = Fn * ny + fy, gz = Fn * nz + fz;
+    L.gx[k] = gx;
+    L.gy[k] = gy;
+    L.gz[k] = gz;
+    L.cx[k] = ny * gz - nz * gy;
+    L.cy[k] = nz * gx - nx * gz;
+    L.cz[k] = nx * gy - ny * gx;
+    L.a1[k] = r1 - 0.5 * pen;
+    L.a2[k] = r2 - 0.5 * pen;
+    L.d[k] = d;
+    L.nx[k] = nx;
+    L.ny[k] = ny;
+    L.nz[k] = nz;
+    L.pen[k] = pen;
+    L.D[k] = D;
+    L.Fn[k] = Fn;
+    L.fx[k] = fx;
+    L.fy[k] = fy;
+    L.fz[k] = fz;
+  }
+}
+
+template <bool EVFLAG> void BondJCFpm::advance_block(int b0, int m, const Arrays &a)
+{
+  Lanes &L = lanes;
+  const Record *rec = records.data() + b0;
+  for (int k = 0; k < m; k++) {
+    const Record &r = rec[k];
+    const int j1 = 3 * r.i1, j2 = 3 * r.i2;
+    const double *st = a.state + r.soff;
+    L.dx[k] = a.x[j2] - a.x[j1];
+    L.dy[k] = a.x[j2 + 1] - a.x[j1 + 1];
+    L.dz[k] = a.x[j2 + 2] - a.x[j1 + 2];
+    L.dvx[k] = a.v[j2] - a.v[j1];
+    L.dvy[k] = a.v[j2 + 1] - a.v[j1 + 1];
+    L.dvz[k] = a.v[j2 + 2] - a.v[j1 + 2];
+    L.w1x[k] = a.omega[j1];
+    L.w1y[k] = a.omega[j1 + 1];
+    L.w1z[k] = a.omega[j1 + 2];
+    L.w2x[k] = a.omega[j2];
+    L.w2y[k] = a.omega[j2 + 1];
+    L.w2z[k] = a.omega[j2 + 2];
+    L.r1[k] = a.radius[r.i1];
+    L.r2[k] = a.radius[r.i2];
+    L.ox[k] = st[S::NX];
+    L.oy[k] = st[S::NY];
+    L.oz[k] = st[S::NZ];
+    L.fx[k] = st[S::FSX];
+    L.fy[k] = st[S::FSY];
+    L.fz[k] = st[S::FSZ];
+    L.d0[k] = st[S::D0];
+    L.status[k] = st[S::STATUS];
+    L.kn[k] = r.kn;
+    L.ks[k] = r.ks;
+    L.fsmax[k] = r.fsmax;
+    L.tanphi[k] = r.tanphi;
+  }
+  law_lanes(L, m, a.dt);
+  // the branches of the law, and the forces summed on the atoms bond by bond in bond-list order
+  for (int k = 0; k < m; k++) {
+    const Record &r = rec[k];
+    const int i1 = r.i1, i2 = r.i2;
+    double *__restrict st = a.state + r.soff;
+    const double nx = L.nx[k], ny = L.ny[k], nz = L.nz[k];
+    const double pen = L.pen[k], D = L.D[k], Fn = L.Fn[k];
+    const double r1 = L.r1[k];
+    if (L.status[k] == 0.0) {
+      st[S::D0] = L.d[k];
+      st[S::STATUS] = 1.0;
+    }
+    const bool cohesive = st[S::STATUS] == 1.0;
+    st[S::NX] = nx;
+    st[S::NY] = ny;
+    st[S::NZ] = nz;
+    if (D < 0.0) {
+      if (!cohesive) {
+        st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
+        st[S::FN] = 0.0;
+        continue;
+      }
+      if (r.tensile && -D > r.dnmax) {
+        const double *x1 = a.x + 3 * i1;
+        const double half = 0.5 * pen;
+        const double cp[3] = {x1[0] + (r1 - half) * nx, x1[1] + (r1 - half) * ny, x1[2] + (r1 - half) * nz};
+        // |Fs| before this step (the state still holds it; a first step has none)
+        const double fso = L.status[k] == 0.0 ? 0.0 : shear_force(st);
+        breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 1, -r.kn * D, fso);
+        st[S::STATUS] = 2.0;
+        st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
+        st[S::FN] = 0.0;
+        continue;
+      }
+    }
+    double fx = L.fx[k], fy = L.fy[k], fz = L.fz[k];
+    const double maxfs = L.maxfs[k];
+    double fs2 = L.fs2[k];
+    double gx = L.gx[k], gy = L.gy[k], gz = L.gz[k];
+    double cx = L.cx[k], cy = L.cy[k], cz = L.cz[k];
+    if (!clearly_within(fs2, maxfs)) {
+      const double fsmag = sqrt(fs2);
+      if (fsmag > maxfs) {
+        const double scale = fsmag != 0.0 ? maxfs / fsmag : 0.0;
+        if (cohesive) {
+          const double *x1 = a.x + 3 * i1;
+          const double half = 0.5 * pen;
+          const double cp[3] = {x1[0] + (r1 - half) * nx, x1[1] + (r1 - half) * ny, x1[2] + (r1 - half) * nz};
+          breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 2, -Fn, fsmag);
+          st[S::STATUS] = 2.0;
+        }
+        fx *= scale;
+        fy *= scale;
+        fz *= scale;
+        if (cohesive && D < 0.0) {
+          st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
+          st[S::FN] = 0.0;
+          continue;
+        }
+        fs2 = fx * fx + fy * fy + fz * fz;
+        gx = Fn * nx + fx;
+        gy = Fn * ny + fy;
+        gz = Fn * nz + fz;
+        cx = ny * gz - nz * gy;
+        cy = nz * gx - nx * gz;
+        cz = nx * gy - ny * gx;
+      }
+    }
+    st[S::FSX] = fx;
+    st[S::FSY] = fy;
+    st[S::FSZ] = fz;
+    st[S::FN] = -Fn;
+    const double a1 = L.a1[k], a2 = L.a2[k];
+    double *__restrict f1 = a.f + 3 * i1, *__restrict f2 = a.f + 3 * i2;
+    double *__restrict t1 = a.torque + 3 * i1, *__restrict t2 = a.torque + 3 * i2;
+    f1[0] -= gx;
+    t1[0] -= a1 * cx;
+    f1[1] -= gy;
+    t1[1] -= a1 * cy;
+    f1[2] -= gz;
+    t1[2] -= a1 * cz;
+    f2[0] += gx;
+    t2[0] -= a2 * cx;
+    f2[1] += gy;
+    t2[1] -= a2 * cy;
+    f2[2] += gz;
+    t2[2] -= a2 * cz;
+    if (EVFLAG) {
+      const double e = 0.5 * (Fn * Fn / r.kn + (r.ks > 0.0 ? fs2 / r.ks : 0.0));
+      ev_tally_xyz(i1, i2, a.nlocal, 1, e, -gx, -gy, -gz, -L.dx[k], -L.dy[k], -L.dz[k]);
+    }
+  }
+}
+
+BondJCFpm::Arrays BondJCFpm::arrays()
+{
+  return {atom->x[0], atom->v[0], atom->omega[0], atom->f[0], atom->torque[0], atom->radius, state->base(),
+          atom->tag, atom->nlocal, update->dt, (double) update->ntimestep};
+}
+
+// One bond's step. The arithmetic of each quantity is written exactly as the law states it
+// (no reciprocals, no reassociation): the results are those of every earlier version of this
+// kernel, bit for bit.
+template <bool PERIODIC, bool EVFLAG>
+inline void BondJCFpm::advance_bond(const Record &r, const Arrays &a)
+{
+  const int i1 = r.i1, i2 = r.i2;
+  const double *__restrict x1 = a.x + 3 * i1, *__restrict x2 = a.x + 3 * i2;
+  const double *__restrict v1 = a.v + 3 * i1, *__restrict v2 = a.v + 3 * i2;
+  const double *__restrict w1 = a.omega + 3 * i1, *__restrict w2 = a.omega + 3 * i2;
+  double *__restrict st = a.state + r.soff;
+  const double dt = a.dt;
+
+  double del[3] = {x2[0] - x1[0], x2[1] - x1[1], x2[2] - x1[2]};
+  if (PERIODIC) domain->minimum_image(FLERR, del);
+  const double d = sqrt(del[0] * del[0] + del[1] * del[1] + del[2] * del[2]);
+  const double nx = del[0] / d, ny = del[1] / d, nz = del[2] / d;
+  const double r1 = a.radius[i1], r2 = a.radius[i2];
+  const double pen = r1 + r2 - d;
+
+  // shear rotated with the contact: axis = n_old x n, twist = (dt/2) n_old.(w1 + w2) n_old
+  double ax = 0.0, ay = 0.0, az = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
+  double fx = st[S::FSX], fy = st[S::FSY], fz = st[S::FSZ];
+  double status = st[S::STATUS];
+  if (status == 0.0) {    // first step: force-free at the initial distance
+    st[S::D0] = d;
+    status = st[S::STATUS] = 1.0;
+    fx = fy = fz = 0.0;
+  } else {
+    const double ox = st[S::NX], oy = st[S::NY], oz = st[S::NZ];
+    ax = oy * nz - oz * ny;
+    ay = oz * nx - ox * nz;
+    az = ox * ny - oy * nx;
+    const double angle = dt * 0.5 * (ox * (w1[0] + w2[0]) + oy * (w1[1] + w2[1]) + oz * (w1[2] + w2[2]));
+    tx = angle * ox;
+    ty = angle * oy;
+    tz = angle * oz;
+  }
+  st[S::NX] = nx;
+  st[S::NY] = ny;
+  st[S::NZ] = nz;
+  // relative velocity at the contact, McNamara's anti-ratcheting branch:
+  // v = (v2 - v1) (R1+R2)/d - R2 (w2 x n) - R1 (w1 x n)
+  const double alpha = (r1 + r2) / d;
+  const double vrx = (v2[0] - v1[0]) * alpha - r2 * (w2[1] * nz - w2[2] * ny) - r1 * (w1[1] * nz - w1[2] * ny);
+  const double vry = (v2[1] - v1[1]) * alpha - r2 * (w2[2] * nx - w2[0] * nz) - r1 * (w1[2] * nx - w1[0] * nz);
+  const double vrz = (v2[2] - v1[2]) * alpha - r2 * (w2[0] * ny - w2[1] * nx) - r1 * (w1[0] * ny - w1[1] * nx);
+  const double vn = vrx * nx + vry * ny + vrz * nz;
+  const double dux = (vrx - vn * nx) * dt, duy = (vry - vn * ny) * dt, duz = (vrz - vn * nz) * dt;
+
+  const bool cohesive = status == 1.0;
+  const double D = st[S::D0] - d;
+  if (D < 0.0) {
+    if (!cohesive) {
+      st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
+      st[S::FN] = 0.0;
+      return;
+    }
+    if (r.tensile && -D > r.dnmax) {
+      const double half = 0.5 * pen;
+      const double cp[3] = {x1[0] + (r1 - half) * nx, x1[1] + (r1 - half) * ny, x1[2] + (r1 - half) * nz};
+      breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 1, -r.kn * D, sqrt(fx * fx + fy * fy + fz * fz));
+      st[S::STATUS] = 2.0;
+      st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
+      st[S::FN] = 0.0;
+      return;
+    }
+  }
+  const double Fn = r.kn * D;
+  {    // Fs <- Fs - Fs x axis
+    const double cx = fy * az - fz * ay, cy = fz * ax - fx * az, cz = fx * ay - fy * ax;
+    fx -= cx;
+    fy -= cy;
+    fz -= cz;
+  }
+  {    // Fs <- Fs - (Fs x twist + ks du)
+    const double cx = fy * tz - fz * ty, cy = fz * tx - fx * tz, cz = fx * ty - fy * tx;
+    fx -= cx + r.ks * dux;
+    fy -= cy + r.ks * duy;
+    fz -= cz + r.ks * duz;
+  }
+  const double maxfs = (cohesive ? r.fsmax : 0.0) + Fn * r.tanphi;
+  double fs2 = fx * fx + fy * fy + fz * fz;
+  if (!clearly_within(fs2, maxfs)) {
+    const double fsmag = sqrt(fs2);
+    if (fsmag > maxfs) {
+      const double scale = fsmag != 0.0 ? maxfs / fsmag : 0.0;
+      if (cohesive) {
+        const double half = 0.5 * pen;
+        const double cp[3] = {x1[0] + (r1 - half) * nx, x1[1] + (r1 - half) * ny, x1[2] + (r1 - half) * nz};
+        breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 2, -Fn, fsmag);
+        st[S::STATUS] = 2.0;
+      }
+      fx *= scale;
+      fy *= scale;
+      fz *= scale;
+      if (cohesive && D < 0.0) {
+        st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
+        st[S::FN] = 0.0;
+        return;
+      }
+      fs2 = fx * fx + fy * fy + fz * fz;
+    }
+  }
+  st[S::FSX] = fx;
+  st[S::FSY] = fy;
+  st[S::FSZ] = fz;
+  st[S::FN] = -Fn;
+  const double gx = Fn * nx + fx, gy = Fn * ny + fy, gz = Fn * nz + fz;
+
+  // -f on 1 and +f on 2, torques at the contact point: (R_k - p/2) n x (-f)
+  const double cx = ny * gz - nz * gy, cy = nz * gx - nx * gz, cz = nx * gy - ny * gx;
+  const double a1 = r1 - 0.5 * pen, a2 = r2 - 0.5 * pen;
+  double *__restrict f1 = a.f + 3 * i1, *__restrict f2 = a.f + 3 * i2;
+  double *__restrict t1 = a.torque + 3 * i1, *__restrict t2 = a.torque + 3 * i2;
+  f1[0] -= gx;
+  t1[0] -= a1 * cx;
+  f1[1] -= gy;
+  t1[1] -= a1 * cy;
+  f1[2] -= gz;
+  t1[2] -= a1 * cz;
+  f2[0] += gx;
+  t2[0] -= a2 * cx;
+  f2[1] += gy;
+  t2[1] -= a2 * cy;
+  f2[2] += gz;
+  t2[2] -= a2 * cz;
+  if (EVFLAG) {
+    const double e = 0.5 * (Fn * Fn / r.kn + (r.ks > 0.0 ? fs2 / r.ks : 0.0));
+    ev_tally_xyz(i1, i2, a.nlocal, 1, e, -gx, -gy, -gz, -del[0], -del[1], -del[2]);
+  }
+}
+
+// Re-evaluation within a run's setup: the forces of the stored state, nothing advances.
+void BondJCFpm::reevaluate_bonds()
+{
+  double **x = atom->x, **f = atom->f, **torque = atom->torque;
+  double *radius = atom->radius;
+  const int nlocal = atom->nlocal;
+  const Arrays a = arrays();
+  const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
+  for (const Record &r : records) {
+    const int i1 = r.i1, i2 = r.i2;
+    const double *st = a.state + r.soff;
+    // a bond not seen yet takes its first step here: it is force-free at the distance of the
+    // first force evaluation, the set-up of the first run
+    if (st[S::STATUS] == 0.0) {
+      if (periodic)
+        evflag ? advance_bond<true, true>(r, a) : advance_bond<true, false>(r, a);
+      else
+        evflag ? advance_bond<false, true>(r, a) : advance_bond<false, false>(r, a);
+      continue;
+    }
     double del[3] = {x[i2][0] - x[i1][0], x[i2][1] - x[i1][1], x[i2][2] - x[i1][2]};
     if (periodic) domain->minimum_image(FLERR, del);
     const double d = sqrt(dot3(del, del));
     const double n[3] = {del[0] / d, del[1] / d, del[2] / d};
     const double r1 = radius[i1], r2 = radius[i2];
     const double pen = r1 + r2 - d;
-
-    double *fs = &st[S::FSX];
-    double *nold = &st[S::NX];
-    double axis[3] = {0.0, 0.0, 0.0}, twist[3] = {0.0, 0.0, 0.0};
-    if (st[S::STATUS] == 0.0) {    // first step: force-free at the initial distance
-      st[S::D0] = d;
-      st[S::STATUS] = 1.0;
-      fs[0] = fs[1] = fs[2] = 0.0;
-      nold[0] = n[0];
-      nold[1] = n[1];
-      nold[2] = n[2];
-    } else if (!advance) {
-      // re-evaluation within setup: forces from the stored state, nothing advances
-      const double D = st[S::D0] - d;
-      if (st[S::STATUS] == 2.0 && D < 0.0) continue;
-      const double Fn = kn[type] * D;
-      const double ftot[3] = {Fn * n[0] + fs[0], Fn * n[1] + fs[1], Fn * n[2] + fs[2]};
-      double nxf[3];
-      cross3(n, ftot, nxf);
-      const double a1 = r1 - 0.5 * pen, a2 = r2 - 0.5 * pen;
-      if (newton_bond || i1 < nlocal)
-        for (int k = 0; k < 3; k++) {
-          f[i1][k] -= ftot[k];
-          torque[i1][k] -= a1 * nxf[k];
-        }
-      if (newton_bond || i2 < nlocal)
-        for (int k = 0; k < 3; k++) {
-          f[i2][k] += ftot[k];
-          torque[i2][k] -= a2 * nxf[k];
-        }
-      if (evflag) ev_tally_xyz(i1, i2, nlocal, newton_bond, st[S::ENERGY], -ftot[0], -ftot[1], -ftot[2],
-                               -del[0], -del[1], -del[2]);
-      continue;
-    } else {
-      cross3(nold, n, axis);
-      const double w12[3] = {omega[i1][0] + omega[i2][0], omega[i1][1] + omega[i2][1],
-                             omega[i1][2] + omega[i2][2]};
-      const double angle = dt * 0.5 * dot3(nold, w12);
-      twist[0] = angle * nold[0];
-      twist[1] = angle * nold[1];
-      twist[2] = angle * nold[2];
-    }
-    nold[0] = n[0];
-    nold[1] = n[1];
-    nold[2] = n[2];
-    // relative velocity at the contact, McNamara's anti-ratcheting branch
-    const double alpha = (r1 + r2) / d;
-    double w2xn[3], w1xn[3];
-    cross3(omega[i2], n, w2xn);
-    cross3(omega[i1], n, w1xn);
-    double vr[3];
-    for (int k = 0; k < 3; k++) vr[k] = (v[i2][k] - v[i1][k]) * alpha - r2 * w2xn[k] - r1 * w1xn[k];
-    const double vn = dot3(vr, n);
-    double du[3];
-    for (int k = 0; k < 3; k++) du[k] = (vr[k] - vn * n[k]) * dt;
-
-    const bool cohesive = st[S::STATUS] == 1.0;
     const double D = st[S::D0] - d;
-    if (D < 0.0) {
-      if (!cohesive) {
-        fs[0] = fs[1] = fs[2] = 0.0;
-        st[S::FN] = st[S::FS] = st[S::ENERGY] = 0.0;
-        continue;
-      }
-      if (fnmax[type] > 0.0 && -D > dnmax[type]) {
-        const double half = 0.5 * pen;
-        const double cp[3] = {x[i1][0] + (r1 - half) * n[0], x[i1][1] + (r1 - half) * n[1],
-                              x[i1][2] + (r1 - half) * n[2]};
-        breaks->add(step, tag[i1], tag[i2], cp, 1, -kn[type] * D, sqrt(dot3(fs, fs)));
-        st[S::STATUS] = 2.0;
-        fs[0] = fs[1] = fs[2] = 0.0;
-        st[S::FN] = st[S::FS] = st[S::ENERGY] = 0.0;
-        continue;
-      }
-    }
-    const double Fn = kn[type] * D;
-    double tmp[3];
-    cross3(fs, axis, tmp);
-    for (int k = 0; k < 3; k++) fs[k] -= tmp[k];
-    cross3(fs, twist, tmp);
-    for (int k = 0; k < 3; k++) fs[k] -= tmp[k] + ks[type] * du[k];
-
-    const double maxfs = (cohesive ? fsmax[type] : 0.0) + Fn * tanphi[type];
-    const double fsmag = sqrt(dot3(fs, fs));
-    if (fsmag > maxfs) {
-      const double scale = fsmag != 0.0 ? maxfs / fsmag : 0.0;
-      if (cohesive) {
-        const double half = 0.5 * pen;
-        const double cp[3] = {x[i1][0] + (r1 - half) * n[0], x[i1][1] + (r1 - half) * n[1],
-                              x[i1][2] + (r1 - half) * n[2]};
-        breaks->add(step, tag[i1], tag[i2], cp, 2, -Fn, fsmag);
-        st[S::STATUS] = 2.0;
-      }
-      for (int k = 0; k < 3; k++) fs[k] *= scale;
-      if (cohesive && D < 0.0) {
-        fs[0] = fs[1] = fs[2] = 0.0;
-        st[S::FN] = st[S::FS] = st[S::ENERGY] = 0.0;
-        continue;
-      }
-    }
+    if (st[S::STATUS] == 2.0 && D < 0.0) continue;
+    const double *fs = &st[S::FSX];
+    const double Fn = r.kn * D;
     const double ftot[3] = {Fn * n[0] + fs[0], Fn * n[1] + fs[1], Fn * n[2] + fs[2]};
-    const double fs2 = dot3(fs, fs);
-    st[S::FN] = -Fn;
-    st[S::FS] = sqrt(fs2);
-    st[S::ENERGY] = 0.5 * (Fn * Fn / kn[type] + (ks[type] > 0.0 ? fs2 / ks[type] : 0.0));
-
-    // torques at the contact point: (R_k - p/2) n x (-f)
     double nxf[3];
     cross3(n, ftot, nxf);
     const double a1 = r1 - 0.5 * pen, a2 = r2 - 0.5 * pen;
-    if (newton_bond || i1 < nlocal) {
-      for (int k = 0; k < 3; k++) {
-        f[i1][k] -= ftot[k];
-        torque[i1][k] -= a1 * nxf[k];
-      }
+    for (int k = 0; k < 3; k++) {
+      f[i1][k] -= ftot[k];
+      torque[i1][k] -= a1 * nxf[k];
     }
-    if (newton_bond || i2 < nlocal) {
-      for (int k = 0; k < 3; k++) {
-        f[i2][k] += ftot[k];
-        torque[i2][k] -= a2 * nxf[k];
-      }
+    for (int k = 0; k < 3; k++) {
+      f[i2][k] += ftot[k];
+      torque[i2][k] -= a2 * nxf[k];
     }
-    if (evflag) ev_tally_xyz(i1, i2, nlocal, newton_bond, st[S::ENERGY], -ftot[0], -ftot[1], -ftot[2],
-                             -del[0], -del[1], -del[2]);
+    if (evflag)
+      ev_tally_xyz(i1, i2, nlocal, 1, energy(r.type, st), -ftot[0], -ftot[1], -ftot[2], -del[0], -del[1], -del[2]);
   }
+}
+
+double BondJCFpm::shear_force(const double *st) const
+{
+  return sqrt(dot3(&st[S::FSX], &st[S::FSX]));
+}
+
+double BondJCFpm::energy(int type, const double *st) const
+{
+  const double Fn = -st[S::FN];
+  const double fs2 = dot3(&st[S::FSX], &st[S::FSX]);
+  return 0.5 * (Fn * Fn / kn[type] + (ks[type] > 0.0 ? fs2 / ks[type] : 0.0));
 }
 
 double BondJCFpm::single(int type, double /*rsq*/, int i, int j, double &fforce)
@@ -339,7 +673,7 @@ double BondJCFpm::single(int type, double /*rsq*/, int i, int j, double &fforce)
   if (!st) st = state->find(j, atom->tag[i]);
   if (!st) return 0.0;
   svector[0] = st[S::FN];
-  svector[1] = st[S::FS];
+  svector[1] = shear_force(st);
   svector[2] = st[S::STATUS];
   svector[3] = kn[type];
   svector[4] = ks[type];
@@ -349,7 +683,7 @@ double BondJCFpm::single(int type, double /*rsq*/, int i, int j, double &fforce)
   svector[8] = st[S::D0];
   svector[9] = type;
   fforce = -st[S::FN];
-  return st[S::ENERGY];
+  return energy(type, st);
 }
 
 void BondJCFpm::write_restart(FILE *fp)
@@ -394,6 +728,7 @@ void BondJCFpm::read_restart(FILE *fp)
     dnmax[i] = fnmax[i] / kn[i];
     setflag[i] = 1;
   }
+  coeff_version++;
   make_fixes();
   if (comm->me == 0) breaks->set_totals((bigint) totals[0], (bigint) totals[1]);
 }

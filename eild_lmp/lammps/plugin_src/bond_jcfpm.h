@@ -4,6 +4,8 @@
 
 #include "bond.h"
 
+#include <vector>
+
 namespace LAMMPS_NS {
 
 class FixJCFpmState;
@@ -23,6 +25,11 @@ class BondJCFpm : public Bond {
   double single(int, double, int, int, double &) override;
   double memory_usage() override;
 
+  // |Fs| (N) and strain energy 0.5 (Fn^2/kn + |Fs|^2/ks) (J) of a bond of type `type` from its
+  // state slot: the same arithmetic the law applied to the step's forces, done on demand
+  double shear_force(const double *st) const;
+  double energy(int type, const double *st) const;
+
  protected:
   double *kn, *ks, *fnmax, *fsmax, *tanphi, *dnmax;
   FixJCFpmState *state;
@@ -32,6 +39,52 @@ class BondJCFpm : public Bond {
   double restart_totals[2] = {0.0, 0.0};    // global break counts at the last init (see init_style)
   void allocate();
   void make_fixes();
+
+  // One bond of this rank's bond list as the kernel reads it: the tag order resolved (i1 is
+  // Yade's body 1, the lower tag), the offset of its state slot and its coefficients folded in,
+  // so that a step reads one 64-byte record per bond. Rebuilt after every neighbour-list build
+  // and every bond_coeff.
+  struct Record {
+    int i1, i2;
+    bigint soff;                                // offset of the state slot from state->base()
+    double kn, ks, fsmax, tanphi, dnmax;
+    int type;
+    int tensile;                                // Fn_max > 0: the bond can break in tension
+  };
+  std::vector<Record> records;
+  bigint records_map_version = -1;
+  int coeff_version = 0, records_coeff_version = -1;
+  void build_records();
+  // the per-atom arrays a step reads and writes (LAMMPS's are contiguous: x[0] + 3 i is atom i)
+  struct Arrays {
+    const double *x, *v, *omega;
+    double *f, *torque;
+    const double *radius;
+    double *state;
+    const tagint *tag;
+    int nlocal;
+    double dt, step;
+  };
+  Arrays arrays();
+
+ public:
+  // a block of bonds, structure of arrays: the inputs of the law's arithmetic (gathered from the
+  // atoms and the state) and its results, overwritten in place
+  struct Lanes {
+    static constexpr int N = 32;
+    alignas(64) double dx[N], dy[N], dz[N], dvx[N], dvy[N], dvz[N], w1x[N], w1y[N], w1z[N], w2x[N], w2y[N],
+        w2z[N], r1[N], r2[N], ox[N], oy[N], oz[N], fx[N], fy[N], fz[N], d0[N], status[N], kn[N], ks[N], fsmax[N],
+        tanphi[N];
+    alignas(64) double d[N], nx[N], ny[N], nz[N], pen[N], D[N], Fn[N], maxfs[N], fs2[N], gx[N], gy[N], gz[N],
+        cx[N], cy[N], cz[N], a1[N], a2[N];
+  };
+
+ protected:
+  Lanes lanes;
+  template <bool EVFLAG> void advance_block(int b0, int m, const Arrays &);
+  template <bool PERIODIC, bool EVFLAG> void advance_bonds();
+  template <bool PERIODIC, bool EVFLAG> void advance_bond(const Record &, const Arrays &);
+  void reevaluate_bonds();
 };
 
 }    // namespace LAMMPS_NS

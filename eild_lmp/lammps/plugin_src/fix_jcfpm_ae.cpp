@@ -36,6 +36,7 @@
 #include "fix_jcfpm_ae.h"
 
 #include "atom.h"
+#include "bond_jcfpm.h"
 #include "error.h"
 #include "fix_jcfpm_breaks.h"
 #include "fix_jcfpm_state.h"
@@ -56,7 +57,7 @@ using namespace FixConst;
 static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
 
 FixJCFpmAE::FixJCFpmAE(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), seconds(0.0), map_calls(-1), state(nullptr), breaks(nullptr), nbonds(0)
+    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), seconds(0.0), map_calls(-1), state(nullptr), bond(nullptr), breaks(nullptr), nbonds(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix JCFPM/AE command: expected fix ID group JCFPM/AE");
   nevery = 1;
@@ -77,8 +78,9 @@ void FixJCFpmAE::init()
 {
   if (!force->bond || strcmp(force->bond_style, "jcfpm") != 0)
     error->all(FLERR, "fix JCFPM/AE needs bond_style jcfpm");
+  bond = dynamic_cast<BondJCFpm *>(force->bond);
   state = dynamic_cast<FixJCFpmState *>(modify->get_fix_by_id("JCFPM_STATE"));
-  if (!state) error->all(FLERR, "fix JCFPM/AE: the state of bond_style jcfpm is missing");
+  if (!state || !bond) error->all(FLERR, "fix JCFPM/AE: the state of bond_style jcfpm is missing");
   if (atom->nbondtypes != nbonds) error->all(FLERR, "fix JCFPM/AE: the number of bond types changed");
   auto logs = modify->get_fix_by_style("^JCFPM/BREAKS$");
   breaks = logs.empty() ? nullptr : dynamic_cast<FixJCFpmBreaks *>(logs.front());
@@ -276,7 +278,7 @@ void FixJCFpmAE::end_of_step()
     }
     const double *st = state->slot(n);
     // a broken bond reports NaN: every rank then takes its frozen energy
-    e_mine[k] = st[FixJCFpmState::STATUS] == 2.0 ? NaN : st[FixJCFpmState::ENERGY];
+    e_mine[k] = st[FixJCFpmState::STATUS] == 2.0 ? NaN : bond->energy(neighbor->bondlist[n][2], st);
   }
   MPI_Allreduce(e_mine.data(), e_all.data(), (int) nw, MPI_DOUBLE, MPI_SUM, world);
   for (size_t k = 0; k < nw; k++) {

@@ -9,6 +9,7 @@
 namespace LAMMPS_NS {
 
 class FixJCFpmState;
+class BondJCFpm;
 class FixJCFpmBreaks;
 
 class FixJCFpmAE : public Fix {
@@ -64,6 +65,7 @@ class FixJCFpmAE : public Fix {
   std::vector<double> last_e, frozen;    // by bond id, the same on every rank
   std::vector<double> e_mine, e_all;
   FixJCFpmState *state;
+  BondJCFpm *bond;
   FixJCFpmBreaks *breaks;
   Trigger trigger = nullptr;
   void *trigger_ctx = nullptr;

@@ -78,6 +78,7 @@ void FixJCFpmState::map_bondlist()
     slot_atom[n] = i;
     slot_index[n] = m;
   }
+  map_version++;
 }
 
 double *FixJCFpmState::find(int i, tagint partner)
