@@ -199,7 +199,7 @@ void BondJCFpm::build_records()
     r.i2 = bondlist[n][1];
     if (tag[r.i2] < tag[r.i1]) std::swap(r.i1, r.i2);
     const int t = bondlist[n][2];
-    r.soff = state->offset(n);
+    r.soff = (bigint) n * S::NSTATE;
     r.kn = kn[t];
     r.ks = ks[t];
     r.fsmax = fsmax[t];
@@ -223,9 +223,11 @@ void BondJCFpm::compute(int eflag, int vflag)
   // then the state (shear increment, rotation, breaks) must not advance, as LAMMPS's
   // granular contacts do with their history
   if (update->setupflag) {
+    state->touch();    // a bond not seen yet takes its first step
     reevaluate_bonds();
     return;
   }
+  state->touch();
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   if (periodic)
     evflag ? advance_bonds<true, true>() : advance_bonds<true, false>();

@@ -46,7 +46,7 @@ class BondJCFpm : public Bond {
   // and every bond_coeff.
   struct Record {
     int i1, i2;
-    bigint soff;                                // offset of the state slot from state->base()
+    bigint soff;                                // offset of its state from state->base()
     double kn, ks, fsmax, tanphi, dnmax;
     int type;
     int tensile;                                // Fn_max > 0: the bond can break in tension

@@ -6,7 +6,11 @@
    bond therefore lives in atom i's per-atom arrays, in the slot m with
    bond_atom[i][m] == tag[j]; it moves with the atom between processors and
    into restart files, and survives atom sorting through copy_arrays. After
-   every neighbor list build the bondlist -> slot map is rebuilt. */
+   every neighbor list build the bondlist -> slot map is rebuilt, and the
+   state is copied into a compact array in bond-list order, where the bond
+   style reads and writes it until the next build; whatever reads or moves the
+   per-atom rows (migration, sorting, restarts, single()) first copies the
+   compact array back (sync). Pure copies: the values are the same. */
 
 #include "fix_jcfpm_state.h"
 
@@ -64,6 +68,9 @@ void FixJCFpmState::post_neighbor()
 
 void FixJCFpmState::map_bondlist()
 {
+  // the rows first take what the bond style wrote since the last build (the old map is still
+  // right: whatever moves atoms between builds syncs before it moves them)
+  sync();
   int **bondlist = neighbor->bondlist;
   int nb = neighbor->nbondlist;
   tagint *tag = atom->tag;
@@ -78,11 +85,25 @@ void FixJCFpmState::map_bondlist()
     slot_atom[n] = i;
     slot_index[n] = m;
   }
+  live.resize((size_t) nb * NSTATE);
+  for (int n = 0; n < nb; n++)
+    memcpy(&live[(size_t) n * NSTATE], state[slot_atom[n]] + slot_index[n] * NSTATE, sizeof(double) * NSTATE);
+  dirty = false;
   map_version++;
+}
+
+void FixJCFpmState::sync()
+{
+  if (!dirty) return;
+  const int nb = (int) slot_atom.size();
+  for (int n = 0; n < nb; n++)
+    memcpy(state[slot_atom[n]] + slot_index[n] * NSTATE, &live[(size_t) n * NSTATE], sizeof(double) * NSTATE);
+  dirty = false;
 }
 
 double *FixJCFpmState::find(int i, tagint partner)
 {
+  sync();
   for (int m = 0; m < atom->num_bond[i]; m++)
     if (atom->bond_atom[i][m] == partner) return state[i] + m * NSTATE;
   return nullptr;
@@ -95,6 +116,7 @@ void FixJCFpmState::grow_arrays(int nmax)
 
 void FixJCFpmState::copy_arrays(int i, int j, int /*delflag*/)
 {
+  sync();
   memcpy(state[j], state[i], sizeof(double) * maxbond * NSTATE);
 }
 
@@ -105,6 +127,7 @@ void FixJCFpmState::set_arrays(int i)
 
 int FixJCFpmState::pack_exchange(int i, double *buf)
 {
+  sync();
   int n = maxbond * NSTATE;
   memcpy(buf, state[i], sizeof(double) * n);
   return n;
@@ -119,6 +142,7 @@ int FixJCFpmState::unpack_exchange(int nlocal, double *buf)
 
 int FixJCFpmState::pack_restart(int i, double *buf)
 {
+  sync();
   int n = maxbond * NSTATE;
   buf[0] = n + 1;
   memcpy(buf + 1, state[i], sizeof(double) * n);
@@ -148,5 +172,5 @@ int FixJCFpmState::maxsize_restart()
 double FixJCFpmState::memory_usage()
 {
   return (double) atom->nmax * maxbond * NSTATE * sizeof(double) +
-      (double) (slot_atom.capacity() + slot_index.capacity()) * sizeof(int);
+      (double) (slot_atom.capacity() + slot_index.capacity()) * sizeof(int) + (double) live.capacity() * sizeof(double);
 }

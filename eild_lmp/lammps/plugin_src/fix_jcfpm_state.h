@@ -35,19 +35,23 @@ class FixJCFpmState : public Fix {
   int maxsize_restart() override;
   double memory_usage() override;
 
-  double *slot(int n) { return state[slot_atom[n]] + slot_index[n] * NSTATE; }
-  // the same slot as an offset from base(): stable while atoms keep their indices (until the next
-  // neighbour-list build), even when the per-atom rows are reallocated
-  bigint offset(int n) const { return ((bigint) slot_atom[n] * maxbond + slot_index[n]) * NSTATE; }
-  double *base() { return state ? state[0] : nullptr; }
-  bigint map_version = 0;    // incremented whenever the bondlist -> slot map is rebuilt
+  // the state of bondlist entry n: between neighbour-list builds it lives in a compact array in
+  // bond-list order (the kernel streams through it), and the per-atom rows are brought up to date
+  // from it before anything reads or moves them (sync)
+  double *slot(int n) { return live.data() + (size_t) n * NSTATE; }
+  double *base() { return live.data(); }
+  void touch() { dirty = true; }    // the bond style wrote the live state
+  bigint map_version = 0;           // incremented whenever the bondlist -> slot map is rebuilt
   double *find(int i, tagint partner);    // state of atom i's bond to partner, or nullptr
   int maxbond;                            // slots per atom
 
  private:
-  double **state;    // [nmax][maxbond*NSTATE]
+  double **state;    // [nmax][maxbond*NSTATE]: what migrates with the atoms and goes into restarts
   std::vector<int> slot_atom, slot_index;    // bondlist entry -> owning atom, bond slot
+  std::vector<double> live;                  // [nbondlist][NSTATE], bond-list order
+  bool dirty = false;                        // live holds newer values than the rows
   void map_bondlist();
+  void sync();
 };
 
 }    // namespace LAMMPS_NS
