@@ -91,12 +91,13 @@ def main() -> None:
     for r in rows:
         r["x_wall"] = base["wall"] / r["wall"]
         r["x_loop"] = base["loop"] / r["loop"]
-    same = all(filecmp.cmp(rows[0]["dir"] / f, rows[1]["dir"] / f, shallow=False) for f in ("load.raw", "breaks.raw"))
+    # the run's text records (breaks.raw is merged into breaks.csv when a run ends)
+    same = all(filecmp.cmp(rows[0]["dir"] / f, rows[1]["dir"] / f, shallow=False) for f in ("load.raw", "breaks.csv"))
     print()
     print(table(rows, [("code", "code", "{}"), ("wall", "wall s (best)", "{:.1f}"), ("loop", "loading loop s", "{:.1f}"),
                        ("us", "us per particle-step", "{:.3f}"), ("x_wall", f"speed-up vs {args.rev} (wall)", "{:.2f}"),
                        ("x_loop", "(loop)", "{:.2f}")]))
-    print(f"\nload.raw and breaks.raw byte-identical: {'yes' if same else 'NO'}; {args.ranks} rank(s); scene "
+    print(f"\nload.raw and breaks.csv byte-identical: {'yes' if same else 'NO'}; {args.ranks} rank(s); scene "
           f"{args.scene_at_rev} at {args.rev}" + (f", {args.steps} steps" if args.steps else ", to the stop rule"))
 
 

@@ -299,7 +299,8 @@ class Engine:
         if self._error is not None:
             raise RunFailedError(f"{self.abort_reason}\n{self.error_traceback}") from self._error
 
-    def run(self, checkpoint_every: int | None = None, checkpoint_dir: Path | None = None) -> dict:
+    def run(self, checkpoint_every: int | None = None, checkpoint_dir: Path | None = None,
+            checkpoint_meta: dict | None = None) -> dict:
         """Load until the stop rule, then the post steps.
 
         Parameters
@@ -308,6 +309,8 @@ class Engine:
             Write a checkpoint every this many steps (None: never).
         checkpoint_dir
             Where checkpoints go.
+        checkpoint_meta
+            The run's identity, stored with each checkpoint (see :func:`write_checkpoint`).
 
         Returns
         -------
@@ -334,7 +337,7 @@ class Engine:
             now = self.current_step()
             if now < nxt or now >= target or self.stop_reason or self.abort_reason:
                 break
-            write_checkpoint(self, checkpoint_dir)
+            write_checkpoint(self, checkpoint_dir, checkpoint_meta)
         t_load = time.perf_counter() - t0
         stop_step = self.current_step()
         if self.abort_reason is not None:

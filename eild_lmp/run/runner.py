@@ -265,10 +265,15 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
     rd = RunDirectory(run_dir)
 
     def load():
-        if rd.summary.is_file() and json.loads(rd.summary.read_text()).get("status") == "completed":
+        try:
+            status = json.loads(rd.summary.read_text()).get("status") if rd.summary.is_file() else None
+        except (ValueError, AttributeError):
+            status = None    # a summary torn by a crash: the resume writes it again
+        if status == "completed":
             raise InputError(f"{rd.path} already completed; nothing to resume")
         cp = read_checkpoint(rd / "checkpoint")
         scene = load_scene(rd.scene)
+        check_resumable(rd, cp, scene, comm.Get_size())
         specimen = build_specimen(scene)
         kn = pd.read_csv(rd.bonds, usecols=["kn_N_m"])["kn_N_m"].to_numpy()
         if len(kn) != specimen.n_bonds or not np.array_equal(kn, specimen.bonds.kn):
@@ -278,7 +283,7 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
         raw = rd / "load.raw"
         if raw.is_file():
             lines = raw.read_text().splitlines(keepends=True)
-            kept = [l for l in lines if l.startswith("#") or (l.strip() and int(float(l.split()[0])) <= cp.step)]
+            kept = _records_upto(lines, cp.step)
             write_text(raw, "".join(kept))
         chunks = cp.states.get("AERecorder", {}) or {}
         for f in sorted(rd.ae.glob("energy_*.npz")) if rd.ae.is_dir() else []:
@@ -289,6 +294,87 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
     scene, specimen, plan, cp = rt.collective(load, comm)
     run = _Run(scene, rd, specimen, plan, rd.deck / "resume.lmp", comm, t_start)
     return _execute(run, progress, checkpoint_every, resume=cp)
+
+
+#: scene sections a resume may see changed: they say how a run reports, not what it simulates
+_RESUME_MAY_CHANGE = ("name", "description", "output")
+
+
+def _identity(scene: Scene) -> dict:
+    """What a checkpoint records of its run, for the resume to compare: the resolved scene, the plugin's sources."""
+    from eild_lmp._plugin_sources import fingerprint
+
+    return {"scene": scene.to_toml_dict(), "plugin": fingerprint()}
+
+
+def _flat(d: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in d.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def _records_upto(lines: list[str], step: int) -> list[str]:
+    """The comment lines and the complete records of load.raw up to ``step``.
+
+    A record is complete when it ends its line, has as many numbers as the first record
+    and they all read: a crash while LAMMPS wrote the file can leave a torn last line,
+    which is dropped with the records after the checkpoint (the resumed run writes them again).
+    """
+    kept, width = [], None
+    for line in lines:
+        if line.startswith("#"):
+            kept.append(line)
+            continue
+        fields = line.split()
+        try:
+            values = [float(v) for v in fields]
+        except ValueError:
+            continue
+        if not values or not line.endswith("\n"):
+            continue
+        width = width or len(values)
+        if len(values) == width and values[0] <= step:
+            kept.append(line)
+    return kept
+
+
+def check_resumable(rd: RunDirectory, cp: Checkpoint, scene: Scene, n_ranks: int) -> None:
+    """Refuse a resume that would not continue the checkpointed run as it was.
+
+    Raises
+    ------
+    InputError
+        Another number of ranks (the forces would be summed in another order), a
+        scene.toml changed in what it simulates since the checkpoint (the keys and
+        both values named), or plugin sources other than the checkpointed run's.
+    """
+    from eild_lmp._plugin_sources import fingerprint
+
+    if n_ranks != cp.n_ranks:
+        raise InputError(
+            f"the checkpoint of {rd.path} was written on {cp.n_ranks} rank(s) and this resume runs on {n_ranks}: "
+            f"resume it on {cp.n_ranks} (`mpirun -np {cp.n_ranks} eild-lmp resume {rd.path}`" if cp.n_ranks > 1
+            else f"the checkpoint of {rd.path} was written on 1 rank and this resume runs on {n_ranks}: resume it "
+                 f"on 1 (`eild-lmp resume {rd.path}`"
+            ") -- on another number of ranks the forces are summed in another order and the result changes")
+    old = _flat(cp.meta.get("scene", {}))
+    new = _flat(scene.to_toml_dict())
+    changed = sorted(k for k in old.keys() | new.keys()
+                     if k.split(".")[0] not in _RESUME_MAY_CHANGE and old.get(k) != new.get(k))
+    if changed:
+        said = ", ".join(f"{k}: {old.get(k)!r} -> {new.get(k)!r}" for k in changed[:6])
+        more = f" and {len(changed) - 6} more" if len(changed) > 6 else ""
+        raise InputError(
+            f"{rd.scene} was changed since the run was checkpointed ({said}{more}); a resume continues the run as "
+            "it was simulated: restore those keys, or run the edited scene as a new run")
+    if cp.meta.get("plugin") != fingerprint():
+        raise InputError(
+            f"the plugin's sources differ from those of the run that wrote the checkpoint of {rd.path} (edited or "
+            "updated since): the bond law may differ; resume with the sources it was run with, or run the scene again")
 
 
 @dataclass
@@ -386,7 +472,8 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
     status, failure, info = "completed", None, {}
     try:
         with rt.interrupt_handlers():
-            info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint")
+            info = eng.run(checkpoint_every=checkpoint_every, checkpoint_dir=rd / "checkpoint",
+                           checkpoint_meta=_identity(scene))
         if info["stopped_by"] == "abort":
             status = "interrupted" if eng.interrupted else "failed"
             failure = info["abort_reason"]

@@ -1,5 +1,6 @@
 """The pure parts of a run: the plan made from a scene, the break-mode rule, checkpoint refusal, lookups."""
 
+import hashlib
 import json
 import pickle
 import subprocess
@@ -59,12 +60,61 @@ def test_a_checkpoint_of_another_version_is_refused(tmp_path):
     with pytest.raises(InputError, match=r"written by eild-lmp 0\.0\.1.*resume it with that version"):
         read_checkpoint(d)
     state["eild_lmp_version"] = __version__
+    state["restart_sha256"] = hashlib.sha256(b"x").hexdigest()
     (d / "state.1000.pkl").write_bytes(pickle.dumps(state))
     assert read_checkpoint(d).step == 1000
     del state["format"]
     (d / "state.1000.pkl").write_bytes(pickle.dumps(state))
     with pytest.raises(InputError, match="format 1"):
         read_checkpoint(d)
+
+
+def _checkpoint(d, step, restart=b"restart", version=None):
+    from eild_lmp import __version__
+    from eild_lmp.lammps.checkpoint import FORMAT
+
+    (d / f"restart.{step}.lmp").write_bytes(restart)
+    state = {"format": FORMAT, "eild_lmp_version": version or __version__, "step": step, "states": {"r": step},
+             "n_ranks": 1, "restart_sha256": hashlib.sha256(restart).hexdigest(), "meta": {"scene": {"a": 1}}}
+    (d / f"state.{step}.pkl").write_bytes(pickle.dumps(state))
+
+
+def test_a_damaged_checkpoint_is_passed_over_for_the_newest_complete_one(tmp_path, caplog):
+    from eild_lmp.lammps.checkpoint import read_checkpoint
+
+    d = tmp_path / "checkpoint"
+    d.mkdir()
+    for step in (1000, 2000, 3000):
+        _checkpoint(d, step)
+    (d / "latest.json").write_text(json.dumps({"step": 2000}))
+    # a state written after latest.json was last updated is not trusted
+    cp = read_checkpoint(d)
+    assert (cp.step, cp.states, cp.meta, cp.passed_over) == (2000, {"r": 2000}, {"scene": {"a": 1}}, [])
+    (d / "restart.2000.lmp").write_bytes(b"restar")    # truncated
+    with caplog.at_level("WARNING", logger="eild_lmp"):
+        cp = read_checkpoint(d)
+    assert cp.step == 1000 and "restart.2000.lmp is not the file its checkpoint wrote" in cp.passed_over[0]
+    assert "resuming from step 1000" in caplog.text
+    # latest.json torn: every state is a candidate, newest first, each checked
+    (d / "latest.json").write_text('{"st')
+    cp = read_checkpoint(d)
+    assert cp.step == 3000 and "latest.json does not read" in cp.passed_over[0]
+    (d / "state.3000.pkl").write_bytes(b"\x80\x04\x95")    # a truncated pickle
+    assert read_checkpoint(d).step == 1000
+    (d / "state.1000.pkl").write_bytes(b"")
+    with pytest.raises(InputError, match="no complete checkpoint") as err:
+        read_checkpoint(d)
+    assert "step 3000" in str(err.value) and "step 2000" in str(err.value) and "step 1000" in str(err.value)
+
+
+def test_a_torn_load_record_is_dropped_with_those_after_the_checkpoint():
+    from eild_lmp.run.runner import _records_upto
+
+    lines = ["# title\n", "# step time_s x\n", "10 1e-6 1.0\n", "20 2e-6 2.0\n", "30 3e-6 3.0\n", "40 4e-6 4.\n",
+             "50 5e-6"]
+    assert _records_upto(lines, 30) == lines[:5]
+    assert _records_upto(lines, 60) == lines[:6]
+    assert _records_upto(["10 1e-6 1.0\n", "20 2e-6\n", "30 3e-6 x\n"], 100) == ["10 1e-6 1.0\n"]
 
 
 def test_pairs_are_found_in_either_order_and_strangers_are_not():
