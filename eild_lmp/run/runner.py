@@ -355,12 +355,12 @@ def check_resumable(rd: RunDirectory, cp: Checkpoint, scene: Scene, n_ranks: int
     from eild_lmp._plugin_sources import fingerprint
 
     if n_ranks != cp.n_ranks:
+        command = (f"mpirun -np {cp.n_ranks} eild-lmp resume {rd.path}" if cp.n_ranks > 1
+                   else f"eild-lmp resume {rd.path}")
         raise InputError(
             f"the checkpoint of {rd.path} was written on {cp.n_ranks} rank(s) and this resume runs on {n_ranks}: "
-            f"resume it on {cp.n_ranks} (`mpirun -np {cp.n_ranks} eild-lmp resume {rd.path}`" if cp.n_ranks > 1
-            else f"the checkpoint of {rd.path} was written on 1 rank and this resume runs on {n_ranks}: resume it "
-                 f"on 1 (`eild-lmp resume {rd.path}`"
-            ") -- on another number of ranks the forces are summed in another order and the result changes")
+            f"resume it on {cp.n_ranks} (`{command}`); on another number of ranks the forces are summed in "
+            "another order and the result changes")
     old = _flat(cp.meta.get("scene", {}))
     new = _flat(scene.to_toml_dict())
     changed = sorted(k for k in old.keys() | new.keys()

@@ -122,5 +122,5 @@ def test_a_resume_on_another_number_of_ranks_is_refused(killed, tmp_path):
     before = _snapshot(run)
     proc = run_cli("resume", run, "--no-progress", ranks=2, check=False)
     assert proc.returncode == 2
-    assert "written on 1 rank" in proc.stderr and "runs on 2" in proc.stderr and "Traceback" not in proc.stderr
+    assert "written on 1 rank(s)" in proc.stderr and "runs on 2" in proc.stderr and "Traceback" not in proc.stderr
     assert _snapshot(run) == before
