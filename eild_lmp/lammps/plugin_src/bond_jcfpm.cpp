@@ -247,25 +247,21 @@ inline bool clearly_within(double fs2, double maxfs)
 }
 }    // namespace
 
-// The law at one step (see the file's head): in blocks of bonds, or bond by bond with periodic
-// axes (the minimum image is taken per bond).
+// The law at one step (see the file's head), in blocks of bonds.
 template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_bonds()
 {
   const Arrays a = arrays();
-  if (PERIODIC) {
-    for (const Record &r : records) advance_bond<PERIODIC, EVFLAG>(r, a);
-    return;
-  }
   const int nb = (int) records.size();
-  for (int b0 = 0; b0 < nb; b0 += Lanes::N) advance_block<EVFLAG>(b0, std::min(Lanes::N, nb - b0), a);
+  for (int b0 = 0; b0 < nb; b0 += Lanes::N) advance_block<PERIODIC, EVFLAG>(b0, std::min(Lanes::N, nb - b0), a);
 }
 
 // The arithmetic of the law that does not branch, for up to N bonds at once. Inputs and results
 // are arrays over the bonds of a block (structure of arrays), so that the compiler can compute
-// several bonds per instruction; each lane's operations are those of advance_bond, in the same
-// order, and IEEE arithmetic is the same in a vector lane as in a scalar register (no fused
-// multiply-add: the avx2 clone is built without the fma target, and the plugin without
-// -ffast-math), so the results are bit for bit those of advance_bond.
+// several bonds per instruction; each lane's operations are those of the law written one bond
+// at a time (the plain loop of earlier versions), in the same order, and IEEE arithmetic is the
+// same in a vector lane as in a scalar register (no fused multiply-add: the avx2 clone is built
+// without the fma target, and the plugin without -ffast-math), so the results are bit for bit
+// those of the plain loop.
 __attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFpm::Lanes &L, int m, double dt)
 {
 #pragma GCC ivdep
@@ -338,7 +334,7 @@ __attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFp
   }
 }
 
-template <bool EVFLAG> void BondJCFpm::advance_block(int b0, int m, const Arrays &a)
+template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int m, const Arrays &a)
 {
   Lanes &L = lanes;
   const Record *rec = records.data() + b0;
@@ -346,9 +342,11 @@ template <bool EVFLAG> void BondJCFpm::advance_block(int b0, int m, const Arrays
     const Record &r = rec[k];
     const int j1 = 3 * r.i1, j2 = 3 * r.i2;
     const double *st = a.state + r.soff;
-    L.dx[k] = a.x[j2] - a.x[j1];
-    L.dy[k] = a.x[j2 + 1] - a.x[j1 + 1];
-    L.dz[k] = a.x[j2 + 2] - a.x[j1 + 2];
+    double del[3] = {a.x[j2] - a.x[j1], a.x[j2 + 1] - a.x[j1 + 1], a.x[j2 + 2] - a.x[j1 + 2]};
+    if (PERIODIC) domain->minimum_image(FLERR, del);
+    L.dx[k] = del[0];
+    L.dy[k] = del[1];
+    L.dz[k] = del[2];
     L.dvx[k] = a.v[j2] - a.v[j1];
     L.dvy[k] = a.v[j2 + 1] - a.v[j1 + 1];
     L.dvz[k] = a.v[j2 + 2] - a.v[j1 + 2];
@@ -474,139 +472,6 @@ BondJCFpm::Arrays BondJCFpm::arrays()
           atom->tag, atom->nlocal, update->dt, (double) update->ntimestep};
 }
 
-// One bond's step. The arithmetic of each quantity is written exactly as the law states it
-// (no reciprocals, no reassociation): the results are those of every earlier version of this
-// kernel, bit for bit.
-template <bool PERIODIC, bool EVFLAG>
-inline void BondJCFpm::advance_bond(const Record &r, const Arrays &a)
-{
-  const int i1 = r.i1, i2 = r.i2;
-  const double *__restrict x1 = a.x + 3 * i1, *__restrict x2 = a.x + 3 * i2;
-  const double *__restrict v1 = a.v + 3 * i1, *__restrict v2 = a.v + 3 * i2;
-  const double *__restrict w1 = a.omega + 3 * i1, *__restrict w2 = a.omega + 3 * i2;
-  double *__restrict st = a.state + r.soff;
-  const double dt = a.dt;
-
-  double del[3] = {x2[0] - x1[0], x2[1] - x1[1], x2[2] - x1[2]};
-  if (PERIODIC) domain->minimum_image(FLERR, del);
-  const double d = sqrt(del[0] * del[0] + del[1] * del[1] + del[2] * del[2]);
-  const double nx = del[0] / d, ny = del[1] / d, nz = del[2] / d;
-  const double r1 = a.radius[i1], r2 = a.radius[i2];
-  const double pen = r1 + r2 - d;
-
-  // shear rotated with the contact: axis = n_old x n, twist = (dt/2) n_old.(w1 + w2) n_old
-  double ax = 0.0, ay = 0.0, az = 0.0, tx = 0.0, ty = 0.0, tz = 0.0;
-  double fx = st[S::FSX], fy = st[S::FSY], fz = st[S::FSZ];
-  double status = st[S::STATUS];
-  if (status == 0.0) {    // first step: force-free at the initial distance
-    st[S::D0] = d;
-    status = st[S::STATUS] = 1.0;
-    fx = fy = fz = 0.0;
-  } else {
-    const double ox = st[S::NX], oy = st[S::NY], oz = st[S::NZ];
-    ax = oy * nz - oz * ny;
-    ay = oz * nx - ox * nz;
-    az = ox * ny - oy * nx;
-    const double angle = dt * 0.5 * (ox * (w1[0] + w2[0]) + oy * (w1[1] + w2[1]) + oz * (w1[2] + w2[2]));
-    tx = angle * ox;
-    ty = angle * oy;
-    tz = angle * oz;
-  }
-  st[S::NX] = nx;
-  st[S::NY] = ny;
-  st[S::NZ] = nz;
-  // relative velocity at the contact, McNamara's anti-ratcheting branch:
-  // v = (v2 - v1) (R1+R2)/d - R2 (w2 x n) - R1 (w1 x n)
-  const double alpha = (r1 + r2) / d;
-  const double vrx = (v2[0] - v1[0]) * alpha - r2 * (w2[1] * nz - w2[2] * ny) - r1 * (w1[1] * nz - w1[2] * ny);
-  const double vry = (v2[1] - v1[1]) * alpha - r2 * (w2[2] * nx - w2[0] * nz) - r1 * (w1[2] * nx - w1[0] * nz);
-  const double vrz = (v2[2] - v1[2]) * alpha - r2 * (w2[0] * ny - w2[1] * nx) - r1 * (w1[0] * ny - w1[1] * nx);
-  const double vn = vrx * nx + vry * ny + vrz * nz;
-  const double dux = (vrx - vn * nx) * dt, duy = (vry - vn * ny) * dt, duz = (vrz - vn * nz) * dt;
-
-  const bool cohesive = status == 1.0;
-  const double D = st[S::D0] - d;
-  if (D < 0.0) {
-    if (!cohesive) {
-      st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
-      st[S::FN] = 0.0;
-      return;
-    }
-    if (r.tensile && -D > r.dnmax) {
-      const double half = 0.5 * pen;
-      const double cp[3] = {x1[0] + (r1 - half) * nx, x1[1] + (r1 - half) * ny, x1[2] + (r1 - half) * nz};
-      breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 1, -r.kn * D, sqrt(fx * fx + fy * fy + fz * fz));
-      st[S::STATUS] = 2.0;
-      st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
-      st[S::FN] = 0.0;
-      return;
-    }
-  }
-  const double Fn = r.kn * D;
-  {    // Fs <- Fs - Fs x axis
-    const double cx = fy * az - fz * ay, cy = fz * ax - fx * az, cz = fx * ay - fy * ax;
-    fx -= cx;
-    fy -= cy;
-    fz -= cz;
-  }
-  {    // Fs <- Fs - (Fs x twist + ks du)
-    const double cx = fy * tz - fz * ty, cy = fz * tx - fx * tz, cz = fx * ty - fy * tx;
-    fx -= cx + r.ks * dux;
-    fy -= cy + r.ks * duy;
-    fz -= cz + r.ks * duz;
-  }
-  const double maxfs = (cohesive ? r.fsmax : 0.0) + Fn * r.tanphi;
-  double fs2 = fx * fx + fy * fy + fz * fz;
-  if (!clearly_within(fs2, maxfs)) {
-    const double fsmag = sqrt(fs2);
-    if (fsmag > maxfs) {
-      const double scale = fsmag != 0.0 ? maxfs / fsmag : 0.0;
-      if (cohesive) {
-        const double half = 0.5 * pen;
-        const double cp[3] = {x1[0] + (r1 - half) * nx, x1[1] + (r1 - half) * ny, x1[2] + (r1 - half) * nz};
-        breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 2, -Fn, fsmag);
-        st[S::STATUS] = 2.0;
-      }
-      fx *= scale;
-      fy *= scale;
-      fz *= scale;
-      if (cohesive && D < 0.0) {
-        st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
-        st[S::FN] = 0.0;
-        return;
-      }
-      fs2 = fx * fx + fy * fy + fz * fz;
-    }
-  }
-  st[S::FSX] = fx;
-  st[S::FSY] = fy;
-  st[S::FSZ] = fz;
-  st[S::FN] = -Fn;
-  const double gx = Fn * nx + fx, gy = Fn * ny + fy, gz = Fn * nz + fz;
-
-  // -f on 1 and +f on 2, torques at the contact point: (R_k - p/2) n x (-f)
-  const double cx = ny * gz - nz * gy, cy = nz * gx - nx * gz, cz = nx * gy - ny * gx;
-  const double a1 = r1 - 0.5 * pen, a2 = r2 - 0.5 * pen;
-  double *__restrict f1 = a.f + 3 * i1, *__restrict f2 = a.f + 3 * i2;
-  double *__restrict t1 = a.torque + 3 * i1, *__restrict t2 = a.torque + 3 * i2;
-  f1[0] -= gx;
-  t1[0] -= a1 * cx;
-  f1[1] -= gy;
-  t1[1] -= a1 * cy;
-  f1[2] -= gz;
-  t1[2] -= a1 * cz;
-  f2[0] += gx;
-  t2[0] -= a2 * cx;
-  f2[1] += gy;
-  t2[1] -= a2 * cy;
-  f2[2] += gz;
-  t2[2] -= a2 * cz;
-  if (EVFLAG) {
-    const double e = 0.5 * (Fn * Fn / r.kn + (r.ks > 0.0 ? fs2 / r.ks : 0.0));
-    ev_tally_xyz(i1, i2, a.nlocal, 1, e, -gx, -gy, -gz, -del[0], -del[1], -del[2]);
-  }
-}
-
 // Re-evaluation within a run's setup: the forces of the stored state, nothing advances.
 void BondJCFpm::reevaluate_bonds()
 {
@@ -615,16 +480,18 @@ void BondJCFpm::reevaluate_bonds()
   const int nlocal = atom->nlocal;
   const Arrays a = arrays();
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
-  for (const Record &r : records) {
+  const int nb = (int) records.size();
+  for (int b = 0; b < nb; b++) {
+    const Record &r = records[b];
     const int i1 = r.i1, i2 = r.i2;
     const double *st = a.state + r.soff;
     // a bond not seen yet takes its first step here: it is force-free at the distance of the
     // first force evaluation, the set-up of the first run
     if (st[S::STATUS] == 0.0) {
       if (periodic)
-        evflag ? advance_bond<true, true>(r, a) : advance_bond<true, false>(r, a);
+        evflag ? advance_block<true, true>(b, 1, a) : advance_block<true, false>(b, 1, a);
       else
-        evflag ? advance_bond<false, true>(r, a) : advance_bond<false, false>(r, a);
+        evflag ? advance_block<false, true>(b, 1, a) : advance_block<false, false>(b, 1, a);
       continue;
     }
     double del[3] = {x[i2][0] - x[i1][0], x[i2][1] - x[i1][1], x[i2][2] - x[i1][2]};

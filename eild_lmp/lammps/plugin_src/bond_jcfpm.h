@@ -81,9 +81,9 @@ class BondJCFpm : public Bond {
 
  protected:
   Lanes lanes;
-  template <bool EVFLAG> void advance_block(int b0, int m, const Arrays &);
+  // bonds b0 .. b0+m-1 of the records take one step
+  template <bool PERIODIC, bool EVFLAG> void advance_block(int b0, int m, const Arrays &);
   template <bool PERIODIC, bool EVFLAG> void advance_bonds();
-  template <bool PERIODIC, bool EVFLAG> void advance_bond(const Record &, const Arrays &);
   void reevaluate_bonds();
 };
 
