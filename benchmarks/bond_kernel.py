@@ -157,7 +157,7 @@ def main() -> None:
     print()
     print(table(rows, [("scene", "scene", "{}"), ("law", "bond kernel", "{}"), ("bonds", "bonds", "{}"),
                        ("ns", "ns per bond-step (best)", "{:.1f}"), ("share", "Bond % of loop", "{:.0f}"),
-                       ("x_spring", "x bpm/spring", "{:.2f}"), ("speedup", f"baseline / this", "{:.2f}")]))
+                       ("x_spring", "x bpm/spring", "{:.2f}"), ("speedup", "baseline / this", "{:.2f}")]))
     for name in args.scenes.split(","):
         j, r = best[(name, "eild-lmp jcfpm")], best[(name, "eild-lmp bpm_rotational")]
         print(f"{name}: jcfpm is {r['ns'] / j['ns']:.1f} x cheaper per bond-step than bpm_rotational")

@@ -23,7 +23,7 @@ import json
 import logging
 import os
 import pickle
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from eild_lmp import __version__
@@ -174,7 +174,7 @@ def read_checkpoint(directory: Path) -> Checkpoint:
         if problems:
             logger.warning("checkpoint of %s: passed over %s; resuming from step %d",
                            directory.parent, "; ".join(problems), cp.step)
-        return Checkpoint(cp.step, cp.restart, cp.states, cp.n_ranks, cp.meta, problems)
+        return replace(cp, passed_over=problems)
     raise InputError(f"{directory.parent} has no complete checkpoint: " + "; ".join(problems))
 
 
