@@ -74,12 +74,15 @@ def test_an_unreadable_latest_json_and_a_truncated_restart_are_passed_over(kille
 
 def test_no_complete_checkpoint_is_refused_naming_each(killed, tmp_path):
     run = _copy(killed, tmp_path)
-    for f in (run / "checkpoint").glob("state.*.pkl"):
+    states = list((run / "checkpoint").glob("state.*.pkl"))
+    for f in states:
         f.write_bytes(b"\x80\x04")
+    # the newest two, or a third when the kill came while a checkpoint was being written
+    tried = [f for f in states if int(f.name.split(".")[1]) <= _newest(run)["step"]]
     before = _snapshot(run)
     proc = run_cli("resume", run, "--no-progress", check=False)
     assert proc.returncode == 2 and "no complete checkpoint" in proc.stderr
-    assert proc.stderr.count("does not read") == 2 and "Traceback" not in proc.stderr
+    assert len(tried) >= 2 and proc.stderr.count("does not read") == len(tried) and "Traceback" not in proc.stderr
     assert _snapshot(run) == before
 
 
