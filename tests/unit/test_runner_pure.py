@@ -133,3 +133,27 @@ def test_the_model_and_the_analysis_load_without_lammps_or_mpi():
             "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('lammps', 'mpi4py'))\n"
             "assert not bad, bad\n")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_a_resume_must_continue_the_checkpointed_run(small_scene, tmp_path):
+    from eild_lmp._plugin_sources import fingerprint
+    from eild_lmp.lammps.checkpoint import Checkpoint
+    from eild_lmp.run.rundir import RunDirectory
+    from eild_lmp.run.runner import check_resumable
+
+    rd = RunDirectory(tmp_path)
+    meta = {"scene": small_scene.to_toml_dict(), "plugin": fingerprint()}
+    cp = Checkpoint(step=1000, restart=tmp_path / "r", states={}, n_ranks=1, meta=meta)
+    check_resumable(rd, cp, small_scene, 1)    # the same run: nothing to say
+    with pytest.raises(InputError, match=r"written on 1 rank\(s\) and this resume runs on 2.*eild-lmp resume"):
+        check_resumable(rd, cp, small_scene, 2)
+    cp2 = Checkpoint(step=1000, restart=tmp_path / "r", states={}, n_ranks=2, meta=meta)
+    with pytest.raises(InputError, match=r"`mpirun -np 2 eild-lmp resume"):
+        check_resumable(rd, cp2, small_scene, 1)
+    edited = small_scene.with_updates({"material": {"cohesion_MPa": 41.0}, "output": {"figures": False}})
+    with pytest.raises(InputError, match=r"material\.cohesion_MPa: 40\.0 -> 41\.0\)"):
+        check_resumable(rd, cp, edited, 1)
+    check_resumable(rd, cp, small_scene.with_updates({"output": {"figures": False}}), 1)
+    other = Checkpoint(step=1000, restart=tmp_path / "r", states={}, n_ranks=1, meta={**meta, "plugin": "0" * 64})
+    with pytest.raises(InputError, match="plugin's sources differ"):
+        check_resumable(rd, other, small_scene, 1)
