@@ -222,12 +222,11 @@ void BondJCFpm::compute(int eflag, int vflag)
   // setup() of every run command evaluates the forces of the current step again:
   // then the state (shear increment, rotation, breaks) must not advance, as LAMMPS's
   // granular contacts do with their history
+  state->touch();    // the step writes the live state (in set-up: bonds not seen yet take their first step)
   if (update->setupflag) {
-    state->touch();    // a bond not seen yet takes its first step
     reevaluate_bonds();
     return;
   }
-  state->touch();
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   if (periodic)
     evflag ? advance_bonds<true, true>() : advance_bonds<true, false>();
@@ -244,6 +243,29 @@ namespace {
 inline bool clearly_within(double fs2, double maxfs)
 {
   return maxfs > 1e-140 && maxfs < 1e140 && fs2 < maxfs * maxfs * (1.0 - 1e-10);
+}
+}    // namespace
+
+namespace {
+// -f on atom 1 and +f on atom 2, and the torques (R_k - p/2) n x (-f) at the contact point,
+// with (gx, gy, gz) = f, (cx, cy, cz) = n x f and a_k = R_k - p/2
+inline void add_bond_force(const BondJCFpm::Arrays &a, int i1, int i2, double gx, double gy, double gz, double cx,
+                           double cy, double cz, double a1, double a2)
+{
+  double *__restrict f1 = a.f + 3 * i1, *__restrict f2 = a.f + 3 * i2;
+  double *__restrict t1 = a.torque + 3 * i1, *__restrict t2 = a.torque + 3 * i2;
+  f1[0] -= gx;
+  t1[0] -= a1 * cx;
+  f1[1] -= gy;
+  t1[1] -= a1 * cy;
+  f1[2] -= gz;
+  t1[2] -= a1 * cz;
+  f2[0] += gx;
+  t2[0] -= a2 * cx;
+  f2[1] += gy;
+  t2[1] -= a2 * cy;
+  f2[2] += gz;
+  t2[2] -= a2 * cz;
 }
 }    // namespace
 
@@ -372,14 +394,21 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
     L.tanphi[k] = r.tanphi;
   }
   law_lanes(L, m, a.dt);
+  // where a breaking bond broke: on the line of centres, R1 - p/2 from atom 1
+  auto contact_point = [&](int i1, int k, double cp[3]) {
+    const double *x1 = a.x + 3 * i1;
+    const double h = L.r1[k] - 0.5 * L.pen[k];
+    cp[0] = x1[0] + h * L.nx[k];
+    cp[1] = x1[1] + h * L.ny[k];
+    cp[2] = x1[2] + h * L.nz[k];
+  };
   // the branches of the law, and the forces summed on the atoms bond by bond in bond-list order
   for (int k = 0; k < m; k++) {
     const Record &r = rec[k];
     const int i1 = r.i1, i2 = r.i2;
     double *__restrict st = a.state + r.soff;
     const double nx = L.nx[k], ny = L.ny[k], nz = L.nz[k];
-    const double pen = L.pen[k], D = L.D[k], Fn = L.Fn[k];
-    const double r1 = L.r1[k];
+    const double D = L.D[k], Fn = L.Fn[k];
     if (L.status[k] == 0.0) {
       st[S::D0] = L.d[k];
       st[S::STATUS] = 1.0;
@@ -395,9 +424,8 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
         continue;
       }
       if (r.tensile && -D > r.dnmax) {
-        const double *x1 = a.x + 3 * i1;
-        const double half = 0.5 * pen;
-        const double cp[3] = {x1[0] + (r1 - half) * nx, x1[1] + (r1 - half) * ny, x1[2] + (r1 - half) * nz};
+        double cp[3];
+        contact_point(i1, k, cp);
         // |Fs| before this step (the state still holds it; a first step has none)
         const double fso = L.status[k] == 0.0 ? 0.0 : shear_force(st);
         breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 1, -r.kn * D, fso);
@@ -409,17 +437,16 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
     }
     double fx = L.fx[k], fy = L.fy[k], fz = L.fz[k];
     const double maxfs = L.maxfs[k];
-    double fs2 = L.fs2[k];
-    double gx = L.gx[k], gy = L.gy[k], gz = L.gz[k];
-    double cx = L.cx[k], cy = L.cy[k], cz = L.cz[k];
+    const double fs2 = L.fs2[k];
+    double g[3] = {L.gx[k], L.gy[k], L.gz[k]};
+    double c[3] = {L.cx[k], L.cy[k], L.cz[k]};
     if (!clearly_within(fs2, maxfs)) {
       const double fsmag = sqrt(fs2);
       if (fsmag > maxfs) {
         const double scale = fsmag != 0.0 ? maxfs / fsmag : 0.0;
         if (cohesive) {
-          const double *x1 = a.x + 3 * i1;
-          const double half = 0.5 * pen;
-          const double cp[3] = {x1[0] + (r1 - half) * nx, x1[1] + (r1 - half) * ny, x1[2] + (r1 - half) * nz};
+          double cp[3];
+          contact_point(i1, k, cp);
           breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 2, -Fn, fsmag);
           st[S::STATUS] = 2.0;
         }
@@ -431,38 +458,21 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
           st[S::FN] = 0.0;
           continue;
         }
-        fs2 = fx * fx + fy * fy + fz * fz;
-        gx = Fn * nx + fx;
-        gy = Fn * ny + fy;
-        gz = Fn * nz + fz;
-        cx = ny * gz - nz * gy;
-        cy = nz * gx - nx * gz;
-        cz = nx * gy - ny * gx;
+        g[0] = Fn * nx + fx;
+        g[1] = Fn * ny + fy;
+        g[2] = Fn * nz + fz;
+        c[0] = ny * g[2] - nz * g[1];
+        c[1] = nz * g[0] - nx * g[2];
+        c[2] = nx * g[1] - ny * g[0];
       }
     }
     st[S::FSX] = fx;
     st[S::FSY] = fy;
     st[S::FSZ] = fz;
     st[S::FN] = -Fn;
-    const double a1 = L.a1[k], a2 = L.a2[k];
-    double *__restrict f1 = a.f + 3 * i1, *__restrict f2 = a.f + 3 * i2;
-    double *__restrict t1 = a.torque + 3 * i1, *__restrict t2 = a.torque + 3 * i2;
-    f1[0] -= gx;
-    t1[0] -= a1 * cx;
-    f1[1] -= gy;
-    t1[1] -= a1 * cy;
-    f1[2] -= gz;
-    t1[2] -= a1 * cz;
-    f2[0] += gx;
-    t2[0] -= a2 * cx;
-    f2[1] += gy;
-    t2[1] -= a2 * cy;
-    f2[2] += gz;
-    t2[2] -= a2 * cz;
-    if (EVFLAG) {
-      const double e = 0.5 * (Fn * Fn / r.kn + (r.ks > 0.0 ? fs2 / r.ks : 0.0));
-      ev_tally_xyz(i1, i2, a.nlocal, 1, e, -gx, -gy, -gz, -L.dx[k], -L.dy[k], -L.dz[k]);
-    }
+    add_bond_force(a, i1, i2, g[0], g[1], g[2], c[0], c[1], c[2], L.a1[k], L.a2[k]);
+    if (EVFLAG)
+      ev_tally_xyz(i1, i2, a.nlocal, 1, energy(r.type, st), -g[0], -g[1], -g[2], -L.dx[k], -L.dy[k], -L.dz[k]);
   }
 }
 
@@ -475,9 +485,6 @@ BondJCFpm::Arrays BondJCFpm::arrays()
 // Re-evaluation within a run's setup: the forces of the stored state, nothing advances.
 void BondJCFpm::reevaluate_bonds()
 {
-  double **x = atom->x, **f = atom->f, **torque = atom->torque;
-  double *radius = atom->radius;
-  const int nlocal = atom->nlocal;
   const Arrays a = arrays();
   const bool periodic = domain->xperiodic || domain->yperiodic || domain->zperiodic;
   const int nb = (int) records.size();
@@ -494,11 +501,12 @@ void BondJCFpm::reevaluate_bonds()
         evflag ? advance_block<false, true>(b, 1, a) : advance_block<false, false>(b, 1, a);
       continue;
     }
-    double del[3] = {x[i2][0] - x[i1][0], x[i2][1] - x[i1][1], x[i2][2] - x[i1][2]};
+    const double *x1 = a.x + 3 * i1, *x2 = a.x + 3 * i2;
+    double del[3] = {x2[0] - x1[0], x2[1] - x1[1], x2[2] - x1[2]};
     if (periodic) domain->minimum_image(FLERR, del);
     const double d = sqrt(dot3(del, del));
     const double n[3] = {del[0] / d, del[1] / d, del[2] / d};
-    const double r1 = radius[i1], r2 = radius[i2];
+    const double r1 = a.radius[i1], r2 = a.radius[i2];
     const double pen = r1 + r2 - d;
     const double D = st[S::D0] - d;
     if (st[S::STATUS] == 2.0 && D < 0.0) continue;
@@ -507,17 +515,9 @@ void BondJCFpm::reevaluate_bonds()
     const double ftot[3] = {Fn * n[0] + fs[0], Fn * n[1] + fs[1], Fn * n[2] + fs[2]};
     double nxf[3];
     cross3(n, ftot, nxf);
-    const double a1 = r1 - 0.5 * pen, a2 = r2 - 0.5 * pen;
-    for (int k = 0; k < 3; k++) {
-      f[i1][k] -= ftot[k];
-      torque[i1][k] -= a1 * nxf[k];
-    }
-    for (int k = 0; k < 3; k++) {
-      f[i2][k] += ftot[k];
-      torque[i2][k] -= a2 * nxf[k];
-    }
+    add_bond_force(a, i1, i2, ftot[0], ftot[1], ftot[2], nxf[0], nxf[1], nxf[2], r1 - 0.5 * pen, r2 - 0.5 * pen);
     if (evflag)
-      ev_tally_xyz(i1, i2, nlocal, 1, energy(r.type, st), -ftot[0], -ftot[1], -ftot[2], -del[0], -del[1], -del[2]);
+      ev_tally_xyz(i1, i2, a.nlocal, 1, energy(r.type, st), -ftot[0], -ftot[1], -ftot[2], -del[0], -del[1], -del[2]);
   }
 }
 

@@ -41,7 +41,7 @@ class BondJCFpm : public Bond {
   void make_fixes();
 
   // One bond of this rank's bond list as the kernel reads it: the tag order resolved (i1 is
-  // Yade's body 1, the lower tag), the offset of its state slot and its coefficients folded in,
+  // Yade's body 1, the lower tag), the offset of its state in the live array and its coefficients,
   // so that a step reads one 64-byte record per bond. Rebuilt after every neighbour-list build
   // and every bond_coeff.
   struct Record {
@@ -55,6 +55,8 @@ class BondJCFpm : public Bond {
   bigint records_map_version = -1;
   int coeff_version = 0, records_coeff_version = -1;
   void build_records();
+
+ public:
   // the per-atom arrays a step reads and writes (LAMMPS's are contiguous: x[0] + 3 i is atom i)
   struct Arrays {
     const double *x, *v, *omega;
@@ -65,9 +67,6 @@ class BondJCFpm : public Bond {
     int nlocal;
     double dt, step;
   };
-  Arrays arrays();
-
- public:
   // a block of bonds, structure of arrays: the inputs of the law's arithmetic (gathered from the
   // atoms and the state) and its results, overwritten in place
   struct Lanes {
@@ -81,6 +80,7 @@ class BondJCFpm : public Bond {
 
  protected:
   Lanes lanes;
+  Arrays arrays();
   // bonds b0 .. b0+m-1 of the records take one step
   template <bool PERIODIC, bool EVFLAG> void advance_block(int b0, int m, const Arrays &);
   template <bool PERIODIC, bool EVFLAG> void advance_bonds();
