@@ -209,6 +209,14 @@ fix             halt all halt {re} v_stopnow > 0.5 error continue message yes
 thermo          {max(re, 1000)}
 thermo_style    custom step time v_defl v_load v_broken ke
 thermo_modify   lost error norm no flush yes
+# Nothing reads LAMMPS's global potential energy or pressure (the AE takes each bond's
+# energy from the bond style). While their thermo computes exist, every fix that evaluates
+# a variable (fix move variable at every step, fix ave/time) makes them due at its next
+# step, and LAMMPS then tallies the energy and virial of every bond and contact on that step.
+# Define `compute thermo_pe all pe` and `compute thermo_press all pressure thermo_temp`
+# again before printing pe or press.
+uncompute       thermo_pe
+uncompute       thermo_press
 """
 
 

@@ -9,8 +9,9 @@
    every neighbor list build the bondlist -> slot map is rebuilt, and the
    state is copied into a compact array in bond-list order, where the bond
    style reads and writes it until the next build; whatever reads or moves the
-   per-atom rows (migration, sorting, restarts, single()) first copies the
-   compact array back (sync). Pure copies: the values are the same. */
+   per-atom rows (migration, sorting, restarts) first copies the compact
+   array back (sync); single() reads a bond in the compact array. Pure copies:
+   the values are the same. */
 
 #include "fix_jcfpm_state.h"
 
@@ -85,6 +86,9 @@ void FixJCFpmState::map_bondlist()
     slot_atom[n] = i;
     slot_index[n] = m;
   }
+  row_live.assign((size_t) atom->nlocal * maxbond, -1);
+  for (int n = 0; n < nb; n++)
+    if (slot_atom[n] < atom->nlocal) row_live[(size_t) slot_atom[n] * maxbond + slot_index[n]] = n;
   live.resize((size_t) nb * NSTATE);
   for (int n = 0; n < nb; n++)
     memcpy(&live[(size_t) n * NSTATE], state[slot_atom[n]] + slot_index[n] * NSTATE, sizeof(double) * NSTATE);
@@ -103,10 +107,18 @@ void FixJCFpmState::sync()
 
 double *FixJCFpmState::find(int i, tagint partner)
 {
+  int m = 0;
+  for (; m < atom->num_bond[i]; m++)
+    if (atom->bond_atom[i][m] == partner) break;
+  if (m == atom->num_bond[i]) return nullptr;
+  // a probe of a few bonds reads them where the bond style wrote them, rather than copying the
+  // whole compact array back (atom indices do not change between builds)
+  if (dirty && (size_t) i * maxbond + m < row_live.size()) {
+    const int n = row_live[(size_t) i * maxbond + m];
+    if (n >= 0) return slot(n);
+  }
   sync();
-  for (int m = 0; m < atom->num_bond[i]; m++)
-    if (atom->bond_atom[i][m] == partner) return state[i] + m * NSTATE;
-  return nullptr;
+  return state[i] + m * NSTATE;
 }
 
 void FixJCFpmState::grow_arrays(int nmax)
@@ -172,5 +184,5 @@ int FixJCFpmState::maxsize_restart()
 double FixJCFpmState::memory_usage()
 {
   return (double) atom->nmax * maxbond * NSTATE * sizeof(double) +
-      (double) (slot_atom.capacity() + slot_index.capacity()) * sizeof(int) + (double) live.capacity() * sizeof(double);
+      (double) (slot_atom.capacity() + slot_index.capacity() + row_live.capacity()) * sizeof(int) + (double) live.capacity() * sizeof(double);
 }

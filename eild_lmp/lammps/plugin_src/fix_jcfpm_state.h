@@ -49,6 +49,7 @@ class FixJCFpmState : public Fix {
   double **state;    // [nmax][maxbond*NSTATE]: what migrates with the atoms and goes into restarts
   std::vector<int> slot_atom, slot_index;    // bondlist entry -> owning atom, bond slot
   std::vector<double> live;                  // [nbondlist][NSTATE], bond-list order
+  std::vector<int> row_live;                 // [nlocal][maxbond] at the build: row -> bondlist entry, or -1
   bool dirty = false;                        // live holds newer values than the rows
   void map_bondlist();
   void sync();
