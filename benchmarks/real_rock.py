@@ -111,7 +111,7 @@ def main() -> int:
                     metavar="TEST.KEY=VALUE", help="a laboratory value predicted, not fitted (repeatable)")
     args = ap.parse_args()
     from eild_lmp.calibration.config import load_calibration
-    from eild_lmp.calibration.search import read_trials
+    from eild_lmp.calibration.report import read_trials
 
     cal, out = Path(args.calibration), Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -10,7 +10,8 @@ The data flow is one way: scene -> specimen -> deck -> run -> run directory -> a
 >>> result.summary["peak_load_N"], result.events.magnitude.max()         # doctest: +SKIP
 >>> study = eild_lmp.Study("paper_study.toml", scale=0.25)              # doctest: +SKIP
 
-``run_scene``, ``load_run``, ``Study`` and ``run_study`` load LAMMPS and MPI only when first used.
+Everything but the errors is loaded when first used; ``run_scene``, ``load_run``, ``Study`` and
+``run_study`` load LAMMPS and MPI.
 """
 
 __version__ = "0.1.0"
@@ -25,17 +26,21 @@ if any(int(_os.environ.get(k, "1") or 1) > 1 for k in ("PMI_SIZE", "OMPI_COMM_WO
         _os.environ.setdefault(_k, "1")
 
 from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError  # noqa: E402
-from eild_lmp.scene import Scene, load_scene, scene_from_dict  # noqa: E402
-from eild_lmp.model.specimen import Specimen, build_specimen  # noqa: E402
-from eild_lmp.examples import list_examples, write_example  # noqa: E402
 
-_LAZY = {"run_scene": ("eild_lmp.run.api", "run_scene"), "load_run": ("eild_lmp.run.results", "load_run"),
+# loaded when first used, so that `import eild_lmp` (every MPI rank of every command does it) costs
+# no pandas, scipy or pydantic, and no submodule's import of the version comes back to a half-made package
+_LAZY = {"Scene": ("eild_lmp.scene", "Scene"), "load_scene": ("eild_lmp.scene", "load_scene"),
+         "scene_from_dict": ("eild_lmp.scene", "scene_from_dict"),
+         "Specimen": ("eild_lmp.model.specimen", "Specimen"),
+         "build_specimen": ("eild_lmp.model.specimen", "build_specimen"),
+         "list_examples": ("eild_lmp.examples", "list_examples"),
+         "write_example": ("eild_lmp.examples", "write_example"),
+         "run_scene": ("eild_lmp.run.api", "run_scene"), "load_run": ("eild_lmp.run.results", "load_run"),
          "RunResults": ("eild_lmp.run.results", "RunResults"), "resume_run": ("eild_lmp.run.runner", "resume_run"),
          "Study": ("eild_lmp.study.cases", "Study"), "run_study": ("eild_lmp.study.cases", "run_study")}
 
 
 def __getattr__(name: str):
-    # the running parts import lammps and mpi4py: only when asked for
     if name in _LAZY:
         import importlib
 
@@ -43,18 +48,8 @@ def __getattr__(name: str):
         return getattr(importlib.import_module(mod), attr)
     raise AttributeError(f"module 'eild_lmp' has no attribute {name!r}")
 
-__all__ = [
-    "__version__",
-    "EildError",
-    "InputError",
-    "OutputExistsError",
-    "RunFailedError",
-    "Scene",
-    "load_scene",
-    "scene_from_dict",
-    "Specimen",
-    "build_specimen",
-    "list_examples",
-    "write_example",
-    *_LAZY,
-]
+__all__ = ["__version__", "EildError", "InputError", "OutputExistsError", "RunFailedError", *_LAZY]
+
+
+def __dir__():
+    return __all__

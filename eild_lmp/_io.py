@@ -71,7 +71,8 @@ def data_lines(path: Path, what: str):
     from eild_lmp.errors import InputError
 
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        # utf-8-sig: a byte-order mark (Windows editors write one) is not data
+        text = Path(path).read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as err:
         raise InputError(f"cannot read {what}: {err}", str(path)) from None
     for lineno, line in enumerate(text.splitlines(), start=1):
@@ -135,6 +136,31 @@ def write_text(path: Path, text: str) -> None:
     atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 
+
+
+# LAMMPS splits an input line at white space, starts a comment at '#', substitutes at '$' and takes
+# quotes and '&' as its own; it does not substitute variables inside quotes, so a deck cannot quote a
+# path it receives in a variable
+_LAMMPS_UNSAFE = set(" \t\n\r#$\"'&")
+
+
+def check_lammps_path(path: str | os.PathLike, what: str) -> None:
+    """Refuse a path that LAMMPS's input parser would split or alter.
+
+    Raises
+    ------
+    InputError
+        ``path`` (resolved) holds white space or one of ``# $ " ' &``; the message names the
+        characters and the path.
+    """
+    from eild_lmp.errors import InputError
+
+    full = str(Path(path).resolve())
+    bad = sorted(set(full) & _LAMMPS_UNSAFE)
+    if bad:
+        shown = ", ".join("a space" if c == " " else repr(c) for c in bad)
+        raise InputError(f"{what} {full!r} holds {shown}: LAMMPS reads its file names as words of an input line "
+                         "and would split or change it; choose a path without these characters")
 
 
 def claim_output_dir(path: str | os.PathLike, force: bool, markers: tuple[str, ...], kind: str) -> Path:

@@ -239,7 +239,7 @@ class StopConfig(_Section):
 
 
 class ValidityConfig(_Section):
-    """When a three-point bending run counts as a valid flexural test (eild_lmp.run.validity)."""
+    """When a three-point bending run counts as a valid flexural test (eild_lmp.loadings.flexural_validity)."""
 
     midspan_min_fraction: Annotated[float, Field(ge=0, le=1)] = Field(
         0.8, description="least share of the post-peak breaks within H/2 of mid-span"
@@ -642,7 +642,7 @@ def read_toml(path: Path, what: str) -> dict[str, Any]:
     if not path.is_file():
         raise InputError(f"{what} not found: {path}")
     try:
-        return tomllib.loads(path.read_text(encoding="utf-8"))
+        return tomllib.loads(path.read_text(encoding="utf-8-sig"))
     except tomllib.TOMLDecodeError as err:
         raise InputError(f"not valid TOML: {err}", str(path)) from None
     except UnicodeDecodeError as err:

@@ -108,7 +108,7 @@ class AEAnalysis:
         s = self.run_summary
         steps = self.load["step"].to_numpy(float)
         load = self.load["load_N"].to_numpy(float)
-        from eild_lmp.run.summary import trailing_mean
+        from eild_lmp.loadings.base import trailing_mean
 
         smooth = trailing_mean(load, int(s["plan"]["smooth_records"]))
         peak, step_peak = float(s["peak_load_N"]), int(s["step_at_peak"])

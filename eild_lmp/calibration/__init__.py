@@ -13,7 +13,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     submod_attrs={
         "config": ["CalibrationConfig", "load_calibration", "PARAMETER_SECTIONS"],
         "evaluate": ["case_scenes", "measured", "loss", "converged", "sensitivity"],
-        "search": ["run_calibration", "read_trials", "evaluate_params"],
-        "report": ["write_report", "trials_frame"],
+        "search": ["run_calibration", "evaluate_params"],
+        "report": ["write_report", "trials_frame", "read_trials"],
     },
 )

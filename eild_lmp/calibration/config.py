@@ -125,7 +125,12 @@ class CalibrationConfig(_Strict):
         for name in self.tests:
             if name not in TESTS:
                 raise ValueError(f"[tests] {name}: unknown test; one of {sorted(TESTS)}")
+        seen: dict[tuple[str, str], int] = {}
         for k, t in enumerate(self.target):
+            if (t.test, t.key) in seen:
+                raise ValueError(f"[[target]] {k + 1}: {t.key!r} of test {t.test!r} is already target "
+                                 f"{seen[t.test, t.key]}; give each measured value one target")
+            seen[t.test, t.key] = k + 1
             if t.test not in self.tests:
                 raise ValueError(f"[[target]] {k + 1} ({t.key}): test {t.test!r} is not in [tests]")
             keys = TESTS[t.test].summary_keys

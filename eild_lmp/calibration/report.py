@@ -12,6 +12,11 @@ from eild_lmp.calibration.config import PARAMETER_SECTIONS, CalibrationConfig
 from eild_lmp.calibration.evaluate import sensitivity
 
 
+def read_trials(out: Path) -> list[dict]:
+    """The evaluated trials' records (``DIR/trials/NNNN.json``, written by the search), in trial order."""
+    return [json.loads(p.read_text()) for p in sorted((Path(out) / "trials").glob("*.json"))]
+
+
 def trials_frame(records: list[dict], names: list[str], targets: list[str]) -> pd.DataFrame:
     """One row per evaluated trial: parameters, measured means, loss."""
     rows = []
@@ -35,7 +40,6 @@ def _g(v, fmt="{:.4g}"):
 def write_report(cfg: CalibrationConfig, path: Path, out: Path, study, wall_s: float) -> dict:
     from eild_lmp._io import write_csv, write_text
     from eild_lmp.calibration.evaluate import case_scenes
-    from eild_lmp.calibration.search import read_trials
     from eild_lmp.run.rundir import write_scene
 
     names = list(cfg.parameters)

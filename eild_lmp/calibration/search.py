@@ -28,6 +28,7 @@ from pathlib import Path
 
 from eild_lmp.calibration.config import CalibrationConfig, load_calibration
 from eild_lmp.calibration.evaluate import case_scenes, converged, loss, measured
+from eild_lmp.calibration.report import read_trials, write_report
 from eild_lmp.errors import InputError, OutputExistsError
 
 logger = logging.getLogger(__name__)
@@ -47,8 +48,9 @@ def _identity(resolved: dict) -> dict:
 
 def _prepare(cfg: CalibrationConfig, path: Path, out: Path) -> Path:
     """The calibration directory: new, or this calibration's own (resumed); anything else is refused."""
-    from eild_lmp._io import write_json
+    from eild_lmp._io import check_lammps_path, write_json
 
+    check_lammps_path(out, "the calibration directory")    # its trials are LAMMPS runs
     out = Path(out)
     marker = out / "calibration.json"
     if out.exists() and any(out.iterdir()):
@@ -109,11 +111,6 @@ def _open_study(cfg: CalibrationConfig, out: Path):
     elif study.trials:
         study.sampler = _sampler(cfg, offset=len(study.trials))
     return study
-
-
-def read_trials(out: Path) -> list[dict]:
-    """The evaluated trials' records (``DIR/trials/NNNN.json``), in trial order."""
-    return [json.loads(p.read_text()) for p in sorted((Path(out) / "trials").glob("*.json"))]
 
 
 def _next_batch(cfg: CalibrationConfig, study, out: Path, batch: int) -> list[tuple[int, dict]]:
@@ -178,7 +175,6 @@ def run_calibration(path: str | Path, out: str | Path, progress: bool = False) -
             _tell(cfg, study, out, todo, cases, time.perf_counter() - t_round)
     result = None
     if world.Get_rank() == 0:
-        from eild_lmp.calibration.report import write_report
 
         result = write_report(cfg, path, out, study, wall_s=time.perf_counter() - t0)
     if groups > 1:
@@ -244,4 +240,4 @@ def _tell(cfg, study, out: Path, todo, cases, wall_s: float) -> None:
                     + (" (within every tolerance)" if converged(macros) else ""))
 
 
-__all__ = ["run_calibration", "read_trials", "evaluate_params"]
+__all__ = ["run_calibration", "evaluate_params"]

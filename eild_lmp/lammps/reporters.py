@@ -360,3 +360,20 @@ class ElasticZoneMonitor(Reporter):
         # rank 0 keeps every record; every rank stops watching the bonds that already exceeded
         self.records = dict(state) if eng.rank == 0 else {}
         self._open = ~np.isin(self.bond_ids, np.fromiter(state, np.int64, len(state)))
+
+
+def break_state_reporter(law, specimen):
+    """The reporter that evaluates the mode and force of each break for a law whose break buffer does
+    not hold them (``law.reports_break_state`` false), or None.
+
+    Raises
+    ------
+    ValueError
+        The law reports no break state and no reporter here evaluates it.
+    """
+    if law.reports_break_state:
+        return None
+    reporters = {"bpm_rotational": BpmBreakState}
+    if law.name not in reporters:
+        raise ValueError(f"bond law {law.name!r} reports no break state and no reporter evaluates it")
+    return reporters[law.name](specimen)

@@ -97,7 +97,7 @@ class BondLaw:
         radii need no shrinking); otherwise the pair style takes over from R1 + R2.
     reports_break_state : bool
         The break buffer holds the mode and the force of each break; otherwise a
-        reporter evaluates them at the break step (the runner asks :meth:`break_state_reporter`).
+        reporter evaluates them at the break step (:func:`eild_lmp.lammps.reporters.break_state_reporter`).
     logs_contact_point : bool
         The break buffer holds the contact point of each break.
     needs_every_step : bool
@@ -172,7 +172,3 @@ class BondLaw:
     def decode_states(self, arr: np.ndarray, types: np.ndarray | None, kn: np.ndarray, ks: np.ndarray) -> BondStates:
         """Bond states from the rows of the probe compute (``types``: its bond types, if separate)."""
         raise NotImplementedError
-
-    def break_state_reporter(self, specimen):
-        """A reporter that evaluates the mode and force of each break, or None (the law reports them)."""
-        return None

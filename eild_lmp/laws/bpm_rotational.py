@@ -90,8 +90,3 @@ include         ${{deckdir}}/bond_coeffs.lmp
         fs2 = np.maximum(np.einsum("ij,ij->i", f, f) - fdot * fdot, 0.0)
         energy = 0.5 * (fn * fn / kn[bid] + fs2 / ks[bid])
         return BondStates(bid, fn, np.sqrt(fs2), energy)
-
-    def break_state_reporter(self, specimen):
-        from eild_lmp.lammps.reporters import BpmBreakState
-
-        return BpmBreakState(specimen)

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from eild_lmp.model.loading import ThreePointBending, distance_to_loaders
-from eild_lmp.run.summary import trailing_mean
+from eild_lmp.loadings.base import trailing_mean
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,17 @@
 """Three-point bending (the paper's test): a beam on two supports, a piston at mid-span.
 
 The geometry is :mod:`eild_lmp.model.loading`'s; the validity of a run (did it break
-in flexure?) is :mod:`eild_lmp.run.validity`'s, computed from the same records.
+in flexure?) is :mod:`eild_lmp.loadings.flexural_validity`'s, computed from the same records.
+
+Results (as the Yade reference's analyze_3pb.py, unless stated):
+
+* ``peak_load_N``: the largest raw load record; the test is dynamic at
+  0.03 m/s and the raw load oscillates, so the smoothed peak is reported too.
+* ``peak_load_smoothed_N``: the largest trailing moving average of the load
+  over ``smooth_records`` records, counted only once the window is full (the
+  same average the stop rule uses).
+* ``tensile_strength_MPa``: ``3 P S / (2 B H^2)`` with the raw peak, span S,
+  thickness B and height H of the specimen's bounding box.
 """
 
 from __future__ import annotations
@@ -9,7 +19,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, repr_float as _g, value_formatter as _formatter
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter as _formatter
+from eild_lmp.loadings.flexural_validity import ValidityCriteria, flexural_validity, format_validity
 from eild_lmp.model.loading import ThreePointBending as Geometry, flexural_period, three_point_bending
 
 
@@ -35,7 +46,7 @@ class ThreePointBending(LoadingTest):
         "tensile_strength_MPa": "flexural strength 3 P S / (2 B H^2) at the raw peak [MPa]",
         "tensile_strength_smoothed_MPa": "the same at the smoothed peak [MPa]",
         "validity": "midspan_break_fraction, support_reaction_min_share, loader_zone_break_fraction, valid, "
-                    "reasons (eild_lmp.run.validity; thresholds under [loading.validity])",
+                    "reasons (eild_lmp.loadings.flexural_validity; thresholds under [loading.validity])",
         "span_mm, height_mm, depth_mm": "span S and the beam's height H and thickness B [mm]",
     }
 
@@ -200,9 +211,6 @@ variable        s2 equal -c_f_s2
         )
 
     def results(self, load: pd.DataFrame, breaks: pd.DataFrame, plan, scene) -> dict:
-        from eild_lmp.run.summary import load_results
-        from eild_lmp.run.validity import ValidityCriteria, flexural_validity
-
         g = plan.geometry
         res = load_results(load, g, plan.smooth_records)
         validity = None
@@ -213,8 +221,6 @@ variable        s2 equal -c_f_s2
                 "depth_mm": g.depth * 1e3}
 
     def summary_lines(self, s: dict) -> dict:
-        from eild_lmp.run.validity import format_validity
-
         f = _formatter(s)
         return {
             "specimen": f", span {f('span_mm')} mm",
@@ -227,4 +233,34 @@ variable        s2 equal -c_f_s2
         }
 
 
-__all__ = ["ThreePointBending"]
+def load_results(load: pd.DataFrame, geometry: Geometry, smooth_records: int) -> dict:
+    """Peak loads, deflections and strength from ``load.csv``-style columns.
+
+    Parameters
+    ----------
+    load
+        Columns ``step, time_s, deflection_mm, load_N``.
+    geometry
+        Loader geometry (span, height, depth).
+    smooth_records
+        Moving-average window [records].
+    """
+    pk = peak_summary(load, smooth_records, "deflection_mm")
+    if len(load) == 0:
+        return pk
+    # the order summary.json has always had
+    return {
+        "peak_load_N": pk["peak_load_N"],
+        "step_at_peak": pk["step_at_peak"],
+        "time_at_peak_s": pk["time_at_peak_s"],
+        "deflection_at_peak_mm": pk["deflection_at_peak_mm"],
+        "tensile_strength_MPa": geometry.flexural_strength(pk["peak_load_N"]) / 1e6,
+        "peak_load_smoothed_N": pk["peak_load_smoothed_N"],
+        "deflection_at_smoothed_peak_mm": pk["deflection_at_smoothed_peak_mm"],
+        "tensile_strength_smoothed_MPa": geometry.flexural_strength(pk["peak_load_smoothed_N"]) / 1e6,
+        "final_load_N": pk["final_load_N"],
+        "final_deflection_mm": float(load["deflection_mm"].iloc[-1]),
+    }
+
+
+__all__ = ["ThreePointBending", "load_results"]

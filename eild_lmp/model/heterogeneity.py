@@ -103,6 +103,12 @@ def cross_section(alpha: np.ndarray, r_min: np.ndarray, rule: str = "radius") ->
     raise InputError(f"unknown area rule {rule!r} (expected 'radius' or 'area')")
 
 
+# alpha_w scales the bond radius (alpha_w x the smaller sphere's radius); a file value above this
+# is no rock's heterogeneity (generated fields are clamped at [heterogeneity] cutoff_max, 10 by
+# default; Yade's files stay below 3) but a unit or column mistake, and 1e300 gave inf strengths
+ALPHA_MAX = 1000.0
+
+
 def read_alpha_file(path: str | Path, pairs_i: np.ndarray, pairs_j: np.ndarray) -> np.ndarray:
     """Read ``id1 id2 alpha`` lines (0-based particle indices) and map them onto bonds.
 
@@ -122,7 +128,8 @@ def read_alpha_file(path: str | Path, pairs_i: np.ndarray, pairs_j: np.ndarray) 
     ------
     InputError
         A malformed line, a pair that is not a bond of the specimen (naming the
-        line), a bond with no alpha, or a non-positive alpha.
+        line), a pair given twice (naming both lines), a bond with no alpha, or an alpha
+        that is not finite, not positive or above :data:`ALPHA_MAX`.
     """
     path = Path(path)
     n_particles = int(max(pairs_i.max(initial=-1), pairs_j.max(initial=-1))) + 1
@@ -144,10 +151,15 @@ def read_alpha_file(path: str | Path, pairs_i: np.ndarray, pairs_j: np.ndarray) 
                 "(wrong packing or interaction_range?)",
                 str(path),
             )
-        # a pair given twice: the later line wins
-        _, first_from_end = np.unique(bond[::-1], return_index=True)
-        last = len(bond) - 1 - first_from_end
-        alpha[bond[last]] = val[last]
+        order = np.argsort(bond, kind="stable")
+        twice = np.flatnonzero(bond[order][1:] == bond[order][:-1])
+        if len(twice):
+            if lineno is None:    # the fast reader keeps no line numbers
+                lineno = _alpha_rows(path)[0]
+            first, again = sorted((int(order[twice[0]]), int(order[twice[0] + 1])))
+            raise InputError(f"line {lineno[again]}: pair ({a[again]}, {b[again]}) is given again (first on "
+                             f"line {lineno[first]}); give each bond's alpha once", str(path))
+        alpha[bond] = val
     missing = np.flatnonzero(np.isnan(alpha))
     if len(missing):
         k = missing[0]
@@ -181,7 +193,7 @@ def _alpha_rows_fast(path: Path):
     if df.shape[1] != 3 or not len(df):
         return None
     val = df[2].to_numpy()
-    if not (np.isfinite(val).all() and (val > 0).all()):
+    if not (np.isfinite(val).all() and (val > 0).all() and (val <= ALPHA_MAX).all()):
         return None
     return None, df[0].to_numpy(), df[1].to_numpy(), val
 
@@ -201,6 +213,9 @@ def _alpha_rows(path: Path):
             raise InputError(f"line {lineno}: not 'int int float': {body!r}", str(path)) from None
         if not (math.isfinite(val) and val > 0):
             raise InputError(f"line {lineno}: alpha must be a finite number > 0, got {val}", str(path))
+        if val > ALPHA_MAX:
+            raise InputError(f"line {lineno}: alpha = {val:g} is above {ALPHA_MAX:g} (a bond radius of "
+                             f"{val:g} sphere radii): a unit or column mistake?", str(path))
         rows.append((lineno, a, b, val))
     if not rows:
         return np.empty(0, np.int64), np.empty(0, np.int64), np.empty(0, np.int64), np.empty(0)

@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from eild_lmp.errors import InputError
 from eild_lmp.loadings import loading_test
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen
@@ -167,8 +168,35 @@ def resolve_ae_mode(mode: str, n_bonds: int) -> str:
     return "record" if n_bonds <= AE_RECORD_MAX_BONDS else "online"
 
 
+# LAMMPS's `run N` and the fixes' averaging windows take at most a 32-bit signed integer of steps
+MAX_RUN_STEPS = 2**31 - 1
+
+
+def _check_steps(scene: Scene, dt: float, dt_critical: float, max_steps: int, window_steps: int) -> None:
+    """Refuse a time step so small that LAMMPS could not count the run, before anything is written.
+
+    A run or stop-rule smoothing window beyond :data:`MAX_RUN_STEPS` would fail inside LAMMPS after
+    the run directory was written. (A step above the critical one is allowed, with a warning and the
+    stability guard at every step: docs/robustness.md, "The time-step limit", measured where it holds.)
+    """
+    sol = scene.solver
+    what = f"[solver] dt_s = {dt:.4g} s" if sol.dt_s is not None else (
+        f"[solver] timestep_fraction = {sol.timestep_fraction:g} (dt = {dt:.4g} s)")
+    worst = max(max_steps, window_steps)
+    if worst > MAX_RUN_STEPS:
+        raise InputError(f"{what} needs {worst:.3g} steps ({'the run' if worst == max_steps else 'the stop rule window'}), "
+                         f"more than LAMMPS can count ({MAX_RUN_STEPS:,d}); the critical step is "
+                         f"{dt_critical:.4g} s: use a time step near it, or set [solver] max_steps")
+
+
 def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
-    """Resolve the run settings of a scene for a built specimen."""
+    """Resolve the run settings of a scene for a built specimen.
+
+    Raises
+    ------
+    InputError
+        The time step needs more steps than LAMMPS can count.
+    """
     mat, load, sol, stop = scene.material, scene.loading, scene.solver, scene.loading.stop
     young = mat.young_GPa * 1e9
     rho = mat.density_kg_m3
@@ -194,6 +222,8 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
     if sol.max_steps is not None:
         max_steps = min(max_steps, sol.max_steps)
+
+    _check_steps(scene, dt, float(specimen.dt_critical), max_steps, smooth_records * sol.record_every)
 
     lam = scene.ae.lambda_max
     ae_window = int(temporal_window(lam, 2.0 * r.max(), vp, dt)) + 2

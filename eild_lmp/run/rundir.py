@@ -3,7 +3,7 @@
 Layout (all CSV are comma separated with a header; SI units in column names)::
 
     scene.toml        the resolved scene (every default filled in): `eild-lmp run` on it repeats the run
-    summary.json      status, results, validity and provenance (eild_lmp.run.summary, .validity)
+    summary.json      status, results, validity and provenance (eild_lmp.run.summary, the test's results and validity in eild_lmp.loadings)
     load.csv          step,time_s,deflection_mm,load_N,broken_tensile,broken_shear,reaction1_N,reaction2_N
     breaks.csv        step,time_s,bond_id,id1,id2,x_m,y_m,z_m,mode,fn_N,fs_N,state_step
     bonds.csv         bond_id,id1,id2,r1_m,r2_m,d0_m,kn_N_m,ks_N_m,alpha,area_m2,fn_max_N,fs_max_N
@@ -30,7 +30,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from eild_lmp._io import claim_output_dir, clear_output_dir, write_text
+from eild_lmp._io import check_lammps_path, claim_output_dir, clear_output_dir, write_text
 from eild_lmp.errors import InputError
 
 #: files whose presence marks a directory as an eild-lmp run or deck directory
@@ -74,6 +74,28 @@ class RunDirectory:
         return json.loads(self.summary.read_text(encoding="utf-8"))
 
 
+def run_status(path: str | os.PathLike) -> str:
+    """What a run directory says of its run, from its summary and checkpoints.
+
+    Returns
+    -------
+    str
+        ``"missing"`` (no directory), ``"completed"``, ``"failed"``, ``"resumable"`` (not
+        finished, with a checkpoint) or ``"incomplete"`` (not finished, none). A summary torn
+        by a crash counts as not finished.
+    """
+    path = Path(path)
+    if not path.exists():
+        return "missing"
+    try:
+        status = json.loads((path / "summary.json").read_text()).get("status")
+    except (OSError, ValueError, AttributeError):
+        status = None
+    if status in ("completed", "failed"):
+        return status
+    return "resumable" if (path / "checkpoint" / "latest.json").is_file() else "incomplete"
+
+
 def prepare_output(path: str | os.PathLike, force: bool = False) -> RunDirectory:
     """Check that ``path`` may be written, before any expensive work.
 
@@ -90,9 +112,12 @@ def prepare_output(path: str | os.PathLike, force: bool = False) -> RunDirectory
     OutputExistsError
         ``path`` exists and is not empty (and ``force`` is not set, or it is
         not an eild-lmp directory).
+    InputError
+        ``path`` is empty, or holds characters LAMMPS cannot take in a file name.
     """
     rd = RunDirectory(path)
     claim_output_dir(rd.path, force, MARKERS, "an eild-lmp run or deck directory")
+    check_lammps_path(rd.path, "the output directory")
     return rd
 
 

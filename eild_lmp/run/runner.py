@@ -34,9 +34,10 @@ from eild_lmp.lammps.reporters import (
     Progress,
     StabilityGuard,
     StopRule,
+    break_state_reporter,
 )
 from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output, write_scene
-from eild_lmp._io import write_csv, write_json, write_text
+from eild_lmp._io import check_lammps_path, write_csv, write_json, write_text
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen, build_specimen
 from eild_lmp.run.summary import break_modes, break_results, cumulative_modes
@@ -90,7 +91,7 @@ def preflight(scene: Scene, n_ranks: int = 1):
     from eild_lmp.model.resources import check_resources
 
     est = check_resources(scene, n_ranks, source=f"scene {scene.name!r}")
-    plugin_path()
+    check_lammps_path(plugin_path(), "the compiled plugin (set XDG_CACHE_HOME to move its cache)")
     from eild_lmp.loadings import loading_test
 
     warning = loading_test(scene.loading.test).resolution(scene)[1]
@@ -410,7 +411,7 @@ def _reporters(run: _Run, progress: bool | None, guard_every: int) -> dict:
     show = (scene.output.progress and sys.stderr.isatty()) if progress is None else progress
     return {
         "breaks": BreakLog(),
-        "classifier": law.break_state_reporter(specimen),
+        "classifier": break_state_reporter(law, specimen),
         "recorder": recorder,
         "online": online,
         "stop": StopRule(plan),
@@ -443,7 +444,14 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
     if resume:
         variables["restart"] = resume.restart
         log = rd / f"log.resume.{resume.step}.lammps"
-    eng = Engine(specimen, plan, run.setup_file, rd.path, log=log, variables=variables, comm=comm)
+    try:
+        eng = Engine(specimen, plan, run.setup_file, rd.path, log=log, variables=variables, comm=comm)
+    except RunFailedError as err:
+        # LAMMPS refused the deck before step 0: the run directory says so, not "running"
+        if rank == 0:
+            write_json(rd.summary, {"status": "failed", "failure": str(err), "scene": scene.name, "steps": 0,
+                                    "stopped_by": "failure", "wall_s": time.perf_counter() - t_start})
+        raise
     rep = _reporters(run, progress, guard_every)
     order = ("breaks", "classifier", "recorder", "online", "stop", "guard", "progress", "monitor")
     eng.attach(*(rep[k] for k in order if rep[k] is not None))

@@ -1,15 +1,8 @@
-"""Results of a run from its load and break tables (pure functions).
+"""Break counts and modes of a run, whatever its test (pure functions).
 
-Definitions (as the Yade reference's analyze_3pb.py, unless stated):
-
-* ``peak_load_N``: the largest raw load record; the test is dynamic at
-  0.03 m/s and the raw load oscillates, so the smoothed peak is reported too.
-* ``peak_load_smoothed_N``: the largest trailing moving average of the load
-  over ``smooth_records`` records, counted only once the window is full (the
-  same average the stop rule uses).
-* ``tensile_strength_MPa``: ``3 P S / (2 B H^2)`` with the raw peak, span S,
-  thickness B and height H of the specimen's bounding box.
 * break counts ``*_at_peak``: breaks at or before the step of the raw peak.
+
+The load results are each test's (:meth:`eild_lmp.loadings.base.LoadingTest.results`).
 """
 
 from __future__ import annotations
@@ -17,40 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import peak_summary, trailing_mean
-from eild_lmp.model.loading import ThreePointBending
-
-__all__ = ["trailing_mean", "load_results", "break_results", "cumulative_modes", "break_modes"]
-
-
-def load_results(load: pd.DataFrame, geometry: ThreePointBending, smooth_records: int) -> dict:
-    """Peak loads, deflections and strength from ``load.csv``-style columns.
-
-    Parameters
-    ----------
-    load
-        Columns ``step, time_s, deflection_mm, load_N``.
-    geometry
-        Loader geometry (span, height, depth).
-    smooth_records
-        Moving-average window [records].
-    """
-    pk = peak_summary(load, smooth_records, "deflection_mm")
-    if len(load) == 0:
-        return pk
-    # the order summary.json has always had
-    return {
-        "peak_load_N": pk["peak_load_N"],
-        "step_at_peak": pk["step_at_peak"],
-        "time_at_peak_s": pk["time_at_peak_s"],
-        "deflection_at_peak_mm": pk["deflection_at_peak_mm"],
-        "tensile_strength_MPa": geometry.flexural_strength(pk["peak_load_N"]) / 1e6,
-        "peak_load_smoothed_N": pk["peak_load_smoothed_N"],
-        "deflection_at_smoothed_peak_mm": pk["deflection_at_smoothed_peak_mm"],
-        "tensile_strength_smoothed_MPa": geometry.flexural_strength(pk["peak_load_smoothed_N"]) / 1e6,
-        "final_load_N": pk["final_load_N"],
-        "final_deflection_mm": float(load["deflection_mm"].iloc[-1]),
-    }
+__all__ = ["break_results", "cumulative_modes", "break_modes"]
 
 
 def break_results(breaks: pd.DataFrame, step_at_peak: int | None) -> dict:

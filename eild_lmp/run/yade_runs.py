@@ -4,7 +4,7 @@
 with Yade's axes: x is the height (the piston moves towards -x), y the beam
 axis, z the thickness. :func:`read_yade_3pb` maps them to eild-lmp's axes
 (x along the beam, y the thickness, z up) and column names, so that the same
-pure functions (:func:`eild_lmp.run.validity.flexural_validity`, the summary
+pure functions (:func:`eild_lmp.loadings.flexural_validity.flexural_validity`, the summary
 functions) measure a Yade run and an eild-lmp run alike.
 """
 

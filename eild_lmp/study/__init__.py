@@ -8,7 +8,7 @@ import lazy_loader as _lazy
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
     submod_attrs={
-        "cases": ["Study", "StudyConfig", "Case", "run_study", "case_status"],
+        "cases": ["Study", "StudyConfig", "Case", "run_study"],
         "claims": ["ClaimFile", "load_claims", "evaluate_claims", "interval_stats"],
         "results": ["StudyResults", "load_study"],
         "report": ["write_report"],

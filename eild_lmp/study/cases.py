@@ -43,6 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError,
 
 from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError
 from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_updates, read_toml, scene_from_dict
+from eild_lmp.run.rundir import run_status
 
 Shape = Union[float, str]
 
@@ -239,21 +240,6 @@ class Study:
                 "cases": {c.key: c.scene.to_toml_dict() for c in self.cases}}
 
 
-def case_status(run_dir: Path) -> str:
-    """``"missing"``, ``"completed"``, ``"failed"``, ``"resumable"`` (has a checkpoint) or ``"incomplete"``."""
-    summ = run_dir / "summary.json"
-    if not run_dir.exists():
-        return "missing"
-    status = json.loads(summ.read_text()).get("status") if summ.is_file() else None
-    if status == "completed":
-        return "completed"
-    if status == "failed":
-        return "failed"
-    if (run_dir / "checkpoint" / "latest.json").is_file():
-        return "resumable"
-    return "incomplete"
-
-
 def prepare_study_dir(study: Study, out: str | Path) -> Path:
     """Create the study directory, or check that an existing one holds this same study.
 
@@ -262,7 +248,12 @@ def prepare_study_dir(study: Study, out: str | Path) -> Path:
     OutputExistsError
         ``out`` exists and is not this study's directory (other file, other
         shapes, scale, scene settings, or a case both have that differs).
+    InputError
+        ``out`` holds characters LAMMPS cannot take in a file name.
     """
+    from eild_lmp._io import check_lammps_path
+
+    check_lammps_path(out, "the study directory")    # its cases are LAMMPS runs
     out = Path(out)
     marker = out / "study.json"
     want = json.loads(json.dumps(study.resolved()))
@@ -426,7 +417,7 @@ def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: in
     from eild_lmp.lammps.runtime import collective
     from eild_lmp.run.runner import resume_run, run_scene
 
-    st = collective(lambda: case_status(rd), comm)
+    st = collective(lambda: run_status(rd), comm)
     if st == "completed":
         say(f"{label}: completed earlier, skipped")
     elif st == "failed" and not retry_failed:
@@ -462,5 +453,5 @@ def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: in
     return "completed"
 
 
-__all__ = ["Study", "StudyConfig", "Case", "run_study", "case_status", "shape_label", "prepare_study_dir",
+__all__ = ["Study", "StudyConfig", "Case", "run_study", "shape_label", "prepare_study_dir",
            "assign_cases", "case_key", "run_case", "split_world"]

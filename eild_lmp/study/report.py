@@ -118,7 +118,7 @@ def _case_rows(st: StudyResults) -> list[list[str]]:
 def _yade_reference(directory: Path | None) -> str:
     if directory is None or not Path(directory).is_dir():
         return ""
-    from eild_lmp.run.validity import flexural_validity
+    from eild_lmp.loadings.flexural_validity import flexural_validity
     from eild_lmp.run.yade_runs import read_yade_3pb
 
     rows = []

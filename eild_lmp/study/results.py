@@ -12,6 +12,7 @@ from pathlib import Path
 
 from eild_lmp.errors import InputError
 from eild_lmp.run.results import RunResults, load_run
+from eild_lmp.run.rundir import run_status
 
 
 @dataclass
@@ -65,8 +66,6 @@ def load_study(path: str | Path) -> StudyResults:
     InputError
         Not a study directory.
     """
-    from eild_lmp.study.cases import case_status
-
     path = Path(path)
     meta_p = path / "study.json"
     if not meta_p.is_file():
@@ -75,7 +74,7 @@ def load_study(path: str | Path) -> StudyResults:
     cases, statuses = {}, {}
     for key in meta["cases"]:
         rd = path / "cases" / key
-        statuses[key] = case_status(rd)
+        statuses[key] = run_status(rd)
         if statuses[key] == "completed":
             rep, shape = key.split("/")
             cases[(int(rep[3:]), shape[len("shape_"):])] = load_run(rd)

@@ -99,6 +99,11 @@ SCENES = [
      _both(_set("specimen.length_mm", 24000.0), _both(_set("specimen.height_mm", 8000.0),
                                                       _set("specimen.depth_mm", 4000.0))),
      "of memory; this machine has"),
+    ("dt too small for LAMMPS to count", _set("solver.dt_s", 1e-30), "more than LAMMPS can count"),
+    ("a boolean for a number", _set("material.young_GPa", True), "a boolean where a number"),
+    ("alpha pair given twice", _alpha("0 1 1.0\n1 2 1.0\n1 0 2.0\n"),
+     "line 3: pair (1, 0) is given again (first on line 1)"),
+    ("alpha absurdly large", _alpha("0 1 1.0\n1 2 1e300\n"), "line 2: alpha = 1e+300 is above 1000"),
     ("eild summary missing", lambda d, t: (d["heterogeneity"].pop("weibull_shape"),
                                            d["heterogeneity"].update(eild=str(t / "eild.json"))),
      "eild: file not found"),
@@ -188,6 +193,9 @@ def test_existing_output_is_never_overwritten(tmp_path, capsys, existing_run):
     (["weibull", "{tmp}/none.txt"], "cannot read"),
     (["plot-heterogeneity", "--shapes", "2,-1", "--out", "{tmp}/h"], "--shapes"),
     (["study", SMALL_SCENE.parent / "paper_study.toml", "--out", "{tmp}/s", "--scale", "2"], "--scale"),
+    (["run", SMALL_SCENE, "--out", "{tmp}/a b"], "holds a space: LAMMPS reads its file names as words"),
+    (["deck", SMALL_SCENE, "--out", "{tmp}/x#1"], "holds '#'"),
+    (["study", SMALL_SCENE.parent / "paper_study.toml", "--out", "{tmp}/my study", "--scale", "0.25"], "holds a space"),
 ])
 def test_bad_arguments(tmp_path, capsys, args, expect):
     from skimage import io
@@ -224,6 +232,19 @@ def test_plan_prints_the_estimate_and_refuses_what_does_not_fit(tmp_path, capsys
     assert code == 2 and "big.toml" in err and "GiB of memory" in err
 
 
-def test_battery_size():
-    """The issue asks for the battery's size in the closing note: keep it visible."""
-    assert len(SCENES) >= 30
+def test_a_deck_lammps_refuses_leaves_the_run_failed(tmp_path, monkeypatch):
+    """A failure before step 0 (LAMMPS refusing the deck) is written down, not left as "running"."""
+    import json
+
+    from eild_lmp.errors import RunFailedError
+    from eild_lmp.run import runner
+    from eild_lmp.scene import load_scene
+
+    def refuse(*args, **kwargs):
+        raise RunFailedError("LAMMPS could not set up the deck: ERROR: (a test's refusal)")
+
+    monkeypatch.setattr(runner, "Engine", refuse)
+    with pytest.raises(RunFailedError):
+        runner.run_scene(load_scene(SMALL_SCENE), tmp_path / "r", progress=False)
+    summary = json.loads((tmp_path / "r" / "summary.json").read_text())
+    assert summary["status"] == "failed" and "a test's refusal" in summary["failure"]

@@ -38,7 +38,7 @@ def test_small_scene_peaks_and_fails(small_run):
     assert s["stopped_by"] == "stop_rule"
     assert s["peak_load_N"] > 50
     # after the peak the smoothed load fell below half of its peak: the beam failed
-    from eild_lmp.run.summary import trailing_mean
+    from eild_lmp.loadings.base import trailing_mean
 
     sm = trailing_mean(load["load_N"].to_numpy(), s["plan"]["smooth_records"])
     assert sm[-1] < 0.5 * s["peak_load_smoothed_N"]

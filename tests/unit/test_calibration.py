@@ -62,6 +62,8 @@ def test_a_calibration_file_reads(tmp_path):
     (('test = "direct_tension"\nvalue', 'test = "brazilian"\nvalue'), ["'brazilian' is not in [tests]"]),
     (("ks_over_kn = [0.2, 0.6]", "ks_over_kn = [0.6, 0.2]"), ["must exceed"]),
     (("trials = 4", "trials = 4\n[start]\nyoung_GPa = 500.0"), ["[start] young_GPa = 500.0", "outside"]),
+    (('value = 5.0\ntolerance = 0.1', 'value = 5.0\ntolerance = 0.1\n[[target]]\nkey = "young_modulus_GPa"\n'
+      'test = "ucs"\nvalue = 40.0'), ["[[target]] 3", "'young_modulus_GPa' of test 'ucs' is already target 1"]),
 ])
 def test_bad_calibration_files_name_the_key(tmp_path, change, words):
     msg = _error(tmp_path, BASE.replace(*change))

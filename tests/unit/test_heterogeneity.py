@@ -59,3 +59,37 @@ def test_alpha_file_readers_agree_bit_for_bit(tmp_path):
     assert fast is not None
     for a, b in zip(fast[1:], slow[1:]):
         assert np.array_equal(a, b) and a.tobytes() == b.astype(a.dtype).tobytes()
+
+
+def test_alpha_file_refuses_a_pair_twice_naming_both_lines(tmp_path):
+    i, j = np.array([0, 0, 1]), np.array([1, 2, 2])
+    p = tmp_path / "a.txt"
+    # the same bond in either order, through the C reader (well formed) and the line reader (a comment)
+    for text in ("0 1 1.5\n0 2 2.0\n1 2 0.5\n1 0 0.7\n", "# c\n0 1 1.5\n0 2 2.0 # c\n1 2 0.5\n1 0 0.7\n"):
+        p.write_text(text)
+        first, again = (1, 4) if text[0] != "#" else (2, 5)
+        with pytest.raises(InputError, match=rf"line {again}: pair \(1, 0\) is given again \(first on line {first}\)"):
+            read_alpha_file(p, i, j)
+
+
+@pytest.mark.parametrize("value", ["1e300", "1001", "inf"])
+def test_alpha_file_refuses_absurd_values_naming_the_line(tmp_path, value):
+    i, j = np.array([0, 0, 1]), np.array([1, 2, 2])
+    p = tmp_path / "a.txt"
+    p.write_text(f"0 1 1.5\n0 2 {value}\n1 2 1\n")
+    with pytest.raises(InputError, match="line 2: alpha"):
+        read_alpha_file(p, i, j)
+    p.write_text("0 1 1.5\n0 2 1000\n1 2 1\n")    # the bound itself is allowed
+    assert read_alpha_file(p, i, j)[1] == 1000.0
+
+
+def test_alpha_and_packing_files_with_a_byte_order_mark(tmp_path):
+    from eild_lmp._io import data_lines
+
+    i, j = np.array([0, 0, 1]), np.array([1, 2, 2])
+    p = tmp_path / "a.txt"
+    p.write_bytes("\ufeff# id1 id2 alpha\n0 1 1.5\n0 2 2.0\n1 2 0.5\n".encode("utf-8"))
+    assert list(read_alpha_file(p, i, j)) == [1.5, 2.0, 0.5]
+    q = tmp_path / "p.txt"
+    q.write_bytes("\ufeff0.0 0.0 0.0 0.001\n".encode("utf-8"))
+    assert list(data_lines(q, "packing file")) == [(1, "0.0 0.0 0.0 0.001")]

@@ -64,3 +64,53 @@ def test_module_level_imports_follow_the_layers(module, path):
         if imp.startswith("eild_lmp.") and _room(imp) != room and _room(imp).split(".")[0] in forbidden:
             bad.append(imp)
     assert not bad, f"{module} ({room}) imports {bad} at module level"
+
+
+def _all_imports(module: str, path: Path):
+    """Modules of the package that ``module`` imports anywhere (in functions too), as module names."""
+    tree = ast.parse(path.read_text())
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                up = package
+                for _ in range(node.level - 1):
+                    up = up.rpartition(".")[0]
+                base = f"{up}.{base}" if base else up
+            for a in node.names:
+                yield f"{base}.{a.name}"
+                yield base
+        elif isinstance(node, ast.Import):
+            yield from (a.name for a in node.names)
+
+
+def test_the_import_graph_has_no_cycles_function_local_imports_included():
+    """A cycle, even through an import inside a function, is a room reaching back up the flow."""
+    mods = dict(_modules())
+    edges = {m: set() for m in mods}
+    for m, p in mods.items():
+        for name in _all_imports(m, p):
+            if name in mods and name != m and not m.startswith(name + "."):
+                # importing a package's module runs the package's __init__ first: the package
+                # itself (`eild_lmp`, for __version__) is not an edge back
+                if name != "eild_lmp":
+                    edges[m].add(name)
+    # depth-first search for a back edge, reporting the cycle it closes
+    state, stack, cycles = {}, [], []
+
+    def visit(v):
+        state[v] = 1
+        stack.append(v)
+        for w in sorted(edges[v]):
+            if state.get(w) == 1:
+                cycles.append(stack[stack.index(w):] + [w])
+            elif w not in state:
+                visit(w)
+        stack.pop()
+        state[v] = 2
+
+    for v in sorted(edges):
+        if v not in state:
+            visit(v)
+    assert not cycles, "import cycles:\n" + "\n".join(" -> ".join(c) for c in cycles)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from eild_lmp.model.loading import flexural_period, three_point_bending
-from eild_lmp.run.summary import trailing_mean
+from eild_lmp.loadings.base import trailing_mean
 from eild_lmp.model.timestep import critical_timestep
 
 

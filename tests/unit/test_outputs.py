@@ -81,3 +81,14 @@ def test_an_empty_output_path_or_the_current_directory_is_never_replaced(tmp_pat
         with pytest.raises(OutputExistsError, match="current directory"):
             claim_output_dir(where, True, ("summary.json",), "a run")
     assert (run / "summary.json").is_file()
+
+
+@pytest.mark.parametrize("name", ["a b", "tab\there", "x#1", "cost$", 'q"uote', "it's", "a&b"])
+def test_a_run_directory_lammps_would_misread_is_refused_before_it_is_made(tmp_path, name):
+    from eild_lmp.errors import InputError
+    from eild_lmp.run.rundir import prepare_output
+
+    with pytest.raises(InputError, match="LAMMPS reads its file names as words"):
+        prepare_output(tmp_path / name / "run")
+    assert not (tmp_path / name).exists()
+    prepare_output(tmp_path / "plain-name_1.2+x" / "run")    # what LAMMPS takes as one word passes

@@ -129,7 +129,7 @@ def test_the_model_and_the_analysis_load_without_lammps_or_mpi():
     code = ("import sys\n"
             "import eild_lmp.model.specimen, eild_lmp.model.plan, eild_lmp.laws, eild_lmp.image\n"
             "import eild_lmp.ae.events, eild_lmp.ae.stats, eild_lmp.ae.analysis, eild_lmp.run.summary\n"
-            "import eild_lmp.run.validity, eild_lmp.study.claims, eild_lmp.study.metrics\n"
+            "import eild_lmp.loadings.flexural_validity, eild_lmp.study.claims, eild_lmp.study.metrics\n"
             "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('lammps', 'mpi4py'))\n"
             "assert not bad, bad\n")
     subprocess.run([sys.executable, "-c", code], check=True)
