@@ -12,6 +12,8 @@
 
 from __future__ import annotations
 
+import logging
+
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -75,9 +77,52 @@ def analyse(image_or_labels: np.ndarray, params: EildParameters):
     return labels, grains, edges, fit
 
 
+logger = logging.getLogger(__name__)
+
+#: measured 2026-12-21 on Voronoi grain images of 1 and 4 megapixels (`eild-lmp eild`, this 2-core
+#: machine, 1 rank): peak memory 328 and 611 MB, 19 and 64 s. A conservative line through them.
+BASE_MB, MB_PER_MEGAPIXEL, S_PER_MEGAPIXEL = 250.0, 100.0, 16.0
+
+
+def image_pixels(path: str | Path) -> int | None:
+    """Pixels of an image file from its header, without decoding it (None if the header says nothing)."""
+    try:
+        from PIL import Image
+
+        with Image.open(path) as im:
+            return int(im.size[0]) * int(im.size[1]) * max(1, int(getattr(im, "n_frames", 1)))
+    except Exception:  # noqa: BLE001 - an unreadable file is the reader's to name
+        return None
+
+
+def check_image_size(path: str | Path, limit_mb: float | None = None) -> tuple[float, float] | None:
+    """Memory [MB] and time [s] the pipeline would take on an image; InputError where memory would not fit.
+
+    The guard the scene has for a specimen (:func:`eild_lmp.model.resources.check_resources`),
+    applied before the image is decoded.
+    """
+    from eild_lmp.model.resources import machine_memory_mb
+
+    px = image_pixels(path)
+    if px is None:
+        return None
+    mpx = px / 1e6
+    mb, s = BASE_MB + MB_PER_MEGAPIXEL * mpx, S_PER_MEGAPIXEL * mpx
+    limit = machine_memory_mb() if limit_mb is None else limit_mb
+    if mb > limit:
+        raise InputError(f"the image has {mpx:,.0f} megapixels and would need about {mb / 1024:.3g} GiB of memory "
+                         f"(this machine has {limit / 1024:.3g} GiB): crop it or scale it down (the grain "
+                         "statistics need a few hundred grains, not the whole section)", str(path))
+    if s > 120:
+        logger.warning(f"{Path(path).name}: {mpx:,.0f} megapixels, about {s / 60:.0f} min and "
+                       f"{mb / 1024:.2g} GiB on a machine like the one measured (a few hundred grains suffice)")
+    return mb, s
+
+
 def run_eild(path: str | Path, out: str | Path, params: EildParameters, force: bool = False) -> dict:
     """Run the pipeline on an image file and write the outputs (see the module docstring)."""
     rd = claim_output_dir(out, force, ("eild.json",), "an EILD output directory")  # before any work
+    check_image_size(path)
     data = read_labels(path) if params.labels_input else read_image(path)
     labels, grains, edges, fit = analyse(data, params)
     rd.mkdir(parents=True, exist_ok=True)

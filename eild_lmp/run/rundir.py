@@ -69,9 +69,27 @@ class RunDirectory:
         return any((self.path / m).exists() for m in MARKERS)
 
     def read_summary(self) -> dict[str, Any]:
+        """The summary of a run that has ended and written its outputs (completed, failed or interrupted).
+
+        Raises
+        ------
+        InputError
+            No summary, a summary torn by a crash, or a run that has not ended (``"running"``:
+            still running, or killed before it could write its outputs).
+        """
         if not self.summary.is_file():
             raise InputError(f"not a finished run directory (no summary.json): {self.path}")
-        return json.loads(self.summary.read_text(encoding="utf-8"))
+        try:
+            summary = json.loads(self.summary.read_text(encoding="utf-8"))
+        except ValueError as err:
+            raise InputError(f"{self.summary} is damaged ({err}): the run was killed while writing it; "
+                             f"`eild-lmp resume {self.path}` continues it where a checkpoint allows") from None
+        if summary.get("status") == "running":
+            more = (f"`eild-lmp resume {self.path}` continues it from its last checkpoint"
+                    if (self.path / "checkpoint" / "latest.json").is_file() else "it has no checkpoint to resume from")
+            raise InputError(f"{self.path}: the run has not ended (summary.json says 'running': still running, or "
+                             f"killed before it wrote its outputs); {more}")
+        return summary
 
 
 def run_status(path: str | os.PathLike) -> str:

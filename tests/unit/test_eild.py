@@ -170,3 +170,19 @@ def test_heterogeneity_figures(tmp_path):
     proc = run_cli("plot-heterogeneity", "--out", tmp_path / "h", "--shapes", "2,4,inf")
     assert (tmp_path / "h" / "alpha_pdfs.png").is_file() and (tmp_path / "h" / "bond_strengths.png").is_file()
     assert "alpha_pdfs.png" in proc.stdout
+
+
+def test_the_image_guard_reads_the_size_from_the_header_and_refuses_what_does_not_fit(tmp_path):
+    from skimage import io
+
+    from eild_lmp.image.pipeline import check_image_size, image_pixels
+
+    p = tmp_path / "wide.png"
+    io.imsave(p, np.zeros((300, 2000), np.uint8), check_contrast=False)
+    assert image_pixels(p) == 600_000
+    mb, s = check_image_size(p)
+    assert 250 < mb < 400 and s > 0
+    with pytest.raises(InputError, match="would need about .* GiB of memory"):
+        check_image_size(p, limit_mb=200)
+    (tmp_path / "junk.png").write_bytes(b"not an image")
+    assert image_pixels(tmp_path / "junk.png") is None    # left for the reader to name

@@ -92,3 +92,27 @@ def test_a_run_directory_lammps_would_misread_is_refused_before_it_is_made(tmp_p
         prepare_output(tmp_path / name / "run")
     assert not (tmp_path / name).exists()
     prepare_output(tmp_path / "plain-name_1.2+x" / "run")    # what LAMMPS takes as one word passes
+
+
+def test_a_run_that_has_not_ended_or_a_torn_summary_is_named_not_read(tmp_path):
+    """`eild-lmp ae`, `plot` and `load_run` read a run through read_summary: a killed run is named as one."""
+    from eild_lmp.errors import InputError
+    from eild_lmp.run.rundir import RunDirectory, run_status
+
+    rd = RunDirectory(tmp_path / "r")
+    rd.path.mkdir()
+    (rd / "scene.toml").write_text("")
+    rd.summary.write_text('{"status": "running"}')
+    with pytest.raises(InputError, match="has not ended .*no checkpoint to resume from"):
+        rd.read_summary()
+    (rd / "checkpoint").mkdir()
+    (rd / "checkpoint" / "latest.json").write_text("{}")
+    with pytest.raises(InputError, match="eild-lmp resume .* continues it from its last checkpoint"):
+        rd.read_summary()
+    assert run_status(rd.path) == "resumable"
+    rd.summary.write_text('{"status": "compl')
+    with pytest.raises(InputError, match="summary.json is damaged"):
+        rd.read_summary()
+    assert run_status(rd.path) == "resumable"    # a torn summary is a run not finished
+    rd.summary.write_text('{"status": "failed", "failure": "x"}')
+    assert rd.read_summary()["status"] == "failed" and run_status(rd.path) == "failed"
