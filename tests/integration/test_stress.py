@@ -20,6 +20,8 @@ CASES = {
     "fast piston 1 m/s": {"loading": {"piston_velocity_m_s": 1.0}},
     "dt 3 x critical": {"solver": {"dt_s": 9.4e-7}},
 }
+#: how each case ends, measured (2026-12-21): a change of outcome is a change of behaviour to look at
+FAILS = {"dt 3 x critical"}
 
 
 @pytest.mark.parametrize("case", list(CASES))
@@ -27,7 +29,7 @@ def test_stress_case_runs_or_fails_clearly(tmp_path, case):
     scene = scene_variant(tmp_path, CASES[case], "stress")
     out = tmp_path / "run"
     proc = run_cli("run", scene, "--out", out, "--no-progress", check=False, timeout=300)
-    assert proc.returncode in (0, 1), (case, proc.returncode, proc.stderr[-2000:])
+    assert proc.returncode == (1 if case in FAILS else 0), (case, proc.returncode, proc.stderr[-2000:])
     assert "Traceback" not in proc.stderr, proc.stderr[-3000:]
     s = json.loads((out / "summary.json").read_text())
     if proc.returncode == 0:
@@ -38,7 +40,7 @@ def test_stress_case_runs_or_fails_clearly(tmp_path, case):
         assert "run failed:" in proc.stderr and "partial outputs kept" in proc.stderr
         assert (out / "load.csv").is_file()  # what was computed is kept
     if case == "very weak bonds":
-        assert s["broken_total"] > 0.5 * s["n_bonds"] or s["status"] == "failed"
+        assert s["broken_total"] > 0.5 * s["n_bonds"]
     if case == "very strong bonds":
         assert proc.returncode == 0 and s["broken_total"] == 0 and s["stopped_by"] == "max_deflection"
     if case == "tiny specimen":

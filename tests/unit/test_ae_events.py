@@ -33,7 +33,12 @@ def run(view, **kw):
 
 
 def test_window_length_is_yade_formula():
-    assert TW == 30
+    """floor(lambda (R1 + R2) / (vp dt)), as Yade's: the library's, not this file's constant."""
+    from eild_lmp.model.plan import temporal_window
+
+    assert temporal_window(LAM, RSUM, VP, DT) == TW == 30
+    assert temporal_window(LAM, RSUM * (1 - 1e-9), VP, DT) == 29    # floored, not rounded
+    assert list(temporal_window(2.0, np.array([3e-3, 4.5e-3]), VP, DT)) == [20, 30]
 
 
 def test_single_break():

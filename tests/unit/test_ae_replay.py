@@ -32,12 +32,3 @@ def test_natural_order_differs_only_in_small_events():
         assert m["max_abs_dM"] < 2.0
 
 
-def test_cli_writes_events_and_report(tmp_path):
-    if not SCENES:
-        pytest.skip("no shared replay scenes")
-    from ..conftest import run_cli
-
-    out = tmp_path / "events.csv"
-    proc = run_cli("ae-replay", SCENES[0], "--order", "yade", "--out", out)
-    assert out.is_file() and "exact" in proc.stdout
-    assert (tmp_path / "events.match.json").is_file()

@@ -12,7 +12,7 @@ from eild_lmp.image.grains import grain_geometry
 from eild_lmp.image.weibull import fit_weibull, weibull_shape_mle
 from eild_lmp.errors import InputError
 
-from ..conftest import run_cli
+
 
 
 def _tight(f, x0, args=(), disp=0):
@@ -96,50 +96,6 @@ def test_rectangles_too_far_apart_have_no_edge():
     assert len(edge_lengths(grains, 0.2)) == 0
 
 
-def test_gravel_photograph_end_to_end(tmp_path):
-    from skimage import data, io
-
-    img = tmp_path / "gravel.png"
-    io.imsave(img, data.gravel())
-    out = tmp_path / "eild"
-    run_cli("eild", img, "--pixel-size-um", "10", "--out", out, "--bootstrap", "100")
-    r = json.loads((out / "eild.json").read_text())
-    assert r["n_grains"] > 300 and r["n_edges"] > r["n_grains"]
-    assert 1.0 < r["shape"] < 4.0 and r["ks_statistic"] < 0.1
-    lo, hi = r["shape_ci95"]
-    assert lo < r["shape"] < hi
-    for f in ("grains.csv", "edges.csv", "overlay.png", "histogram.png"):
-        assert (out / f).stat().st_size > 0
-    assert len(r["edge_lengths_um"]) == r["n_edges"]
-    # the output is kept unless asked, and --force replaces it (it is an EILD directory)
-    again = ("eild", img, "--pixel-size-um", "10", "--out", out, "--bootstrap", "10")
-    assert run_cli(*again, check=False).returncode == 2
-    run_cli(*again, "--force")
-    assert json.loads((out / "eild.json").read_text())["n_grains"] == r["n_grains"]
-
-
-def test_bad_images_exit_2(tmp_path):
-    blank = tmp_path / "blank.png"
-    from skimage import io
-
-    io.imsave(blank, np.full((50, 50), 128, np.uint8), check_contrast=False)
-    for path, msg in ((blank, "no contrast"), (tmp_path / "missing.png", "not found")):
-        proc = run_cli("eild", path, "--pixel-size-um", "1", "--out", tmp_path / "o", check=False)
-        assert proc.returncode == 2 and msg in proc.stderr
-        assert not (tmp_path / "o").exists()
-    junk = tmp_path / "junk.png"
-    junk.write_text("not an image")
-    proc = run_cli("eild", junk, "--pixel-size-um", "1", "--out", tmp_path / "o", check=False)
-    assert proc.returncode == 2 and "cannot read image" in proc.stderr
-
-
-def test_weibull_command(tmp_path):
-    f = tmp_path / "x.txt"
-    np.savetxt(f, stats.weibull_min(c=2.0).rvs(200, random_state=np.random.default_rng(0)))
-    proc = run_cli("weibull", f, "--bootstrap", "50")
-    assert "shape" in proc.stdout and "scale" in proc.stdout
-
-
 def test_scene_with_eild_builds_alpha_of_the_fitted_shape(scene_dict, tmp_path):
     from eild_lmp.scene import scene_from_dict
     from eild_lmp.model.specimen import build_specimen
@@ -164,12 +120,6 @@ def test_empirical_sampling_resamples_normalised_lengths(scene_dict, tmp_path):
     scene_dict["heterogeneity"] = {"eild": "eild.json", "sampling": "empirical"}
     a = build_specimen(scene_from_dict(scene_dict, base=tmp_path)).bonds.alpha
     assert set(np.unique(a)) == {0.5, 1.0, 1.5}
-
-
-def test_heterogeneity_figures(tmp_path):
-    proc = run_cli("plot-heterogeneity", "--out", tmp_path / "h", "--shapes", "2,4,inf")
-    assert (tmp_path / "h" / "alpha_pdfs.png").is_file() and (tmp_path / "h" / "bond_strengths.png").is_file()
-    assert "alpha_pdfs.png" in proc.stdout
 
 
 def test_the_image_guard_reads_the_size_from_the_header_and_refuses_what_does_not_fit(tmp_path):

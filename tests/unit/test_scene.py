@@ -17,26 +17,32 @@ def test_small_scene_loads_with_defaults(small_scene):
     assert s.ae.lambda_max == 5.0
 
 
-def test_every_shipped_scene_is_valid():
-    files = sorted(INPUTS.rglob("*.toml"))
-    assert len(files) >= 2
+SHIPPED = sorted(INPUTS.rglob("*.toml"))
+
+
+def test_scenes_are_shipped():
+    assert len(SHIPPED) >= 10
+
+
+@pytest.mark.parametrize("f", SHIPPED, ids=[str(f.relative_to(INPUTS)) for f in SHIPPED])
+def test_every_shipped_scene_is_valid(f):
     from eild_lmp.study.cases import Study
 
-    for f in files:
-        if "shared/reference" in f.read_text() and not SHARED.is_dir():
-            continue  # scenes on the shared Yade reference need ../shared beside the project
-        if f.read_text().lstrip().startswith("#") and "[study]" in f.read_text():
-            Study(f)  # a study file: its base scene and every case must be valid
-        elif "[[claim]]" in f.read_text():
-            from eild_lmp.study.claims import load_claims
+    text = f.read_text()
+    if "shared/reference" in text and not SHARED.is_dir():
+        pytest.skip("a scene on the shared Yade reference needs ../shared beside the project")
+    if text.lstrip().startswith("#") and "[study]" in text:
+        Study(f)  # a study file: its base scene and every case must be valid
+    elif "[[claim]]" in text:
+        from eild_lmp.study.claims import load_claims
 
-            load_claims(f)
-        elif "\n[calibration]" in f.read_text():
-            from eild_lmp.calibration.config import load_calibration
+        load_claims(f)
+    elif "\n[calibration]" in text:
+        from eild_lmp.calibration.config import load_calibration
 
-            load_calibration(f)  # a calibration file: its targets, ranges and test scenes
-        else:
-            load_scene(f)
+        load_calibration(f)  # a calibration file: its targets, ranges and test scenes
+    else:
+        load_scene(f)
 
 
 @pytest.mark.parametrize("value", ["inf", math.inf, "Infinity"])

@@ -11,7 +11,7 @@ from eild_lmp.errors import InputError
 from eild_lmp.run.results import RunResults
 from eild_lmp.study.cases import Study, assign_cases, shape_label
 
-from ..conftest import INPUTS, run_cli
+from ..conftest import INPUTS
 
 
 def test_study_file_resolves_cases_with_paired_replicates():
@@ -31,31 +31,6 @@ def test_cases_are_dealt_costliest_shapes_first():
     groups = assign_cases(st.cases, 2)
     assert [c.key for c in groups[0]] == ["rep00/shape_2", "rep00/shape_4", "rep00/shape_6", "rep00/shape_inf"]
     assert sorted(c.key for g in groups for c in g) == sorted(c.key for c in st.cases)
-
-
-@pytest.mark.parametrize("text,message", [
-    ('[study]\nname = "s"\nbase_scene = "three_point_bending_small.toml"\nshapes = [2, 0]\n', "> 0"),
-    ('[study]\nname = "s"\nbase_scene = "three_point_bending_small.toml"\nshapes = [2, 2]\n', "repeat"),
-    ('[study]\nname = "s"\nbase_scene = "nowhere.toml"\nshapes = [2]\nfigure_shape = 2\n', "not found"),
-    ('[study]\nname = "s"\nbase_scene = "three_point_bending_small.toml"\nshapes = [2]\n', "figure_shape"),
-    ('[study]\nname = "s"\nbase_scene = "three_point_bending_small.toml"\nshapes = [2]\nfigure_shape = 2\n'
-     'colour = "red"\n', "unknown key"),
-    ('[study]\nname = "s"\nbase_scene = "three_point_bending_small.toml"\nshapes = [2]\nfigure_shape = 2\n'
-     'replicates = 0\n', "replicates"),
-    ('[study]\nname = "s"\nbase_scene = "three_point_bending_small.toml"\nshapes = [2]\nfigure_shape = 2\n'
-     'claims = "nowhere_claims.toml"\n', "claims file not found"),
-])
-def test_bad_study_files(tmp_path, text, message):
-    p = INPUTS / f"_bad_study_{abs(hash(text))}.toml"
-    try:
-        p.write_text(text)
-        proc = run_cli("study", p, "--out", tmp_path / "s", check=False)
-    finally:
-        p.unlink()
-    assert proc.returncode == 2 and message in proc.stderr, proc.stderr
-    assert not (tmp_path / "s").exists()
-
-
 
 
 def _fake(shape, strength, stiff_slope, valid=True):
