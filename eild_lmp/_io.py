@@ -13,6 +13,7 @@ import json
 import os
 import shutil
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -163,6 +164,91 @@ def check_lammps_path(path: str | os.PathLike, what: str) -> None:
                          "and would split or change it; choose a path without these characters")
 
 
+#: the file by which a process holds an output directory while it writes it
+LOCK_NAME = ".eild-lmp.lock"
+_CREATED: set[Path] = set()    # directories this process made when it took them
+
+
+def _contents(path: Path) -> list[Path]:
+    return [p for p in path.iterdir() if p.name != LOCK_NAME]
+
+
+def _holder_alive(info: dict) -> bool:
+    import socket
+
+    if info.get("host") != socket.gethostname():
+        return True    # another machine's process: cannot tell, so it holds
+    try:
+        os.kill(int(info["pid"]), 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, KeyError, ValueError, TypeError):
+        return True
+    return True
+
+
+def lock_output_dir(path: str | os.PathLike) -> Path:
+    """Take an output directory for this process, atomically: create it if it is missing, then its lock
+    file (create-exclusive, holding the process id and host).
+
+    A lock left by a process of this host that no longer runs (killed) is taken over.
+
+    Raises
+    ------
+    OutputExistsError
+        Another running process holds the directory (the lock file and the process are named).
+    """
+    import socket
+
+    from eild_lmp.errors import OutputExistsError
+
+    path = Path(path).resolve()
+    try:
+        path.mkdir(parents=True)
+        _CREATED.add(path)
+    except FileExistsError:
+        pass
+    lock = path / LOCK_NAME
+    for _ in range(3):
+        try:
+            fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            try:
+                info = json.loads(lock.read_text())
+            except (OSError, ValueError):
+                info = {}    # being written this instant, or torn: held
+            if info and not _holder_alive(info):
+                lock.unlink(missing_ok=True)    # its process was killed
+                continue
+            raise OutputExistsError(
+                f"{path} is being written by another process ({info.get('pid', '?')} on {info.get('host', '?')}, "
+                f"since {info.get('since', '?')}); wait for it, or choose another output. If no such process "
+                f"runs, delete {lock}") from None
+        with os.fdopen(fd, "w") as f:
+            json.dump({"pid": os.getpid(), "host": socket.gethostname(),
+                       "since": time.strftime("%Y-%m-%d %H:%M:%S")}, f)
+        return path
+    raise OutputExistsError(f"could not take {path}: its lock {lock} keeps reappearing")
+
+
+def release_output_dir(path: str | os.PathLike) -> None:
+    """Give an output directory back: remove this process's lock, and the directory if this process
+    made it and left it empty (a run refused before it wrote anything)."""
+    path = Path(path).resolve()
+    lock = path / LOCK_NAME
+    try:
+        if json.loads(lock.read_text()).get("pid") == os.getpid():
+            lock.unlink()
+    except (OSError, ValueError):
+        pass
+    if path in _CREATED:
+        _CREATED.discard(path)
+        try:
+            path.rmdir()    # only if empty
+        except OSError:
+            pass
+
+
 def claim_output_dir(path: str | os.PathLike, force: bool, markers: tuple[str, ...], kind: str) -> Path:
     """Check that an output directory may be written, before any expensive work.
 
@@ -199,7 +285,7 @@ def claim_output_dir(path: str | os.PathLike, force: bool, markers: tuple[str, .
                                 "(run from elsewhere, or name another output)")
     if path.exists() and not path.is_dir():
         raise OutputExistsError(f"output path exists and is not a directory: {path}")
-    if path.is_dir() and any(path.iterdir()):
+    if path.is_dir() and _contents(path):
         if not force:
             raise OutputExistsError(f"output directory exists and is not empty: {path} "
                                     "(choose another output, or replace it with force=True / --force)")
@@ -209,7 +295,12 @@ def claim_output_dir(path: str | os.PathLike, force: bool, markers: tuple[str, .
 
 
 def clear_output_dir(path: Path, force: bool, markers: tuple[str, ...]) -> None:
-    """Create a claimed directory, first removing the old one of its kind when ``force`` allows it."""
+    """Create a claimed directory, first removing the old one of its kind when ``force`` allows it
+    (its contents, not the lock by which this process holds it)."""
     if force and path.is_dir() and any((path / m).exists() for m in markers):
-        shutil.rmtree(path)
+        for p in _contents(path):
+            if p.is_dir() and not p.is_symlink():
+                shutil.rmtree(p)
+            else:
+                p.unlink()
     path.mkdir(parents=True, exist_ok=True)

@@ -37,7 +37,7 @@ from eild_lmp.lammps.reporters import (
     break_state_reporter,
 )
 from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output, write_scene
-from eild_lmp._io import check_lammps_path, write_csv, write_json, write_text
+from eild_lmp._io import check_lammps_path, lock_output_dir, release_output_dir, write_csv, write_json, write_text
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen, build_specimen
 from eild_lmp.run.summary import break_modes, break_results, cumulative_modes
@@ -112,11 +112,14 @@ def write_deck_dir(scene: Scene, out: str | Path, force: bool = False) -> RunDir
     """
     preflight(scene)
     rd = prepare_output(out, force)
-    specimen = build_specimen(scene)
-    plan = make_plan(scene, specimen)
-    clear_for_writing(rd, force)
-    write_outputs_of_specimen(rd, scene, specimen, plan)
-    write_json(rd / "deck_info.json", _provenance(scene, specimen, plan, lammps_version=None, n_ranks=0))
+    try:
+        specimen = build_specimen(scene)
+        plan = make_plan(scene, specimen)
+        clear_for_writing(rd, force)
+        write_outputs_of_specimen(rd, scene, specimen, plan)
+        write_json(rd / "deck_info.json", _provenance(scene, specimen, plan, lammps_version=None, n_ranks=0))
+    finally:
+        release_output_dir(rd.path)
     return rd
 
 
@@ -238,9 +241,12 @@ def run_scene(
                                 "note": "the run has not finished (or was killed): see checkpoint/"})
         return specimen, plan, files
 
-    specimen, plan, files = rt.collective(build, comm)
-    return _execute(_Run(scene, rd, specimen, plan, files.setup, comm, t_start), progress, checkpoint_every,
-                    resume=None)
+    try:
+        specimen, plan, files = rt.collective(build, comm)
+        return _execute(_Run(scene, rd, specimen, plan, files.setup, comm, t_start), progress, checkpoint_every,
+                        resume=None)
+    finally:
+        release_output_dir(rd.path)    # rank 0's lock (the others hold none)
 
 
 def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_every: int | None = None,
@@ -280,7 +286,9 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
         if len(kn) != specimen.n_bonds or not np.array_equal(kn, specimen.bonds.kn):
             raise InputError(f"the scene no longer builds the specimen of {rd.path} (bonds.csv differs)")
         plan = make_plan(scene, specimen)
+        # checked: take the run (two resumes of one run at once would write the same files), then
         # forget what the killed run wrote after the checkpoint
+        lock_output_dir(rd.path)
         raw = rd / "load.raw"
         if raw.is_file():
             lines = raw.read_text().splitlines(keepends=True)
@@ -292,9 +300,12 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
                 f.unlink()
         return scene, specimen, plan, cp
 
-    scene, specimen, plan, cp = rt.collective(load, comm)
-    run = _Run(scene, rd, specimen, plan, rd.deck / "resume.lmp", comm, t_start)
-    return _execute(run, progress, checkpoint_every, resume=cp)
+    try:
+        scene, specimen, plan, cp = rt.collective(load, comm)
+        run = _Run(scene, rd, specimen, plan, rd.deck / "resume.lmp", comm, t_start)
+        return _execute(run, progress, checkpoint_every, resume=cp)
+    finally:
+        release_output_dir(rd.path)
 
 
 #: scene sections a resume may see changed: they say how a run reports, not what it simulates

@@ -248,3 +248,38 @@ def test_a_deck_lammps_refuses_leaves_the_run_failed(tmp_path, monkeypatch):
         runner.run_scene(load_scene(SMALL_SCENE), tmp_path / "r", progress=False)
     summary = json.loads((tmp_path / "r" / "summary.json").read_text())
     assert summary["status"] == "failed" and "a test's refusal" in summary["failure"]
+
+
+def test_two_commands_into_one_output_one_wins(tmp_path):
+    """Two `deck` commands started together into the same --out: one writes it, the other is refused
+    (the directory is taken atomically with a lock; it used to be checked seconds before it was made)."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "o"
+    cmd = [sys.executable, "-m", "eild_lmp", "deck", str(SMALL_SCENE), "--out", str(out)]
+    procs = [subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    results = sorted((p.wait(timeout=300), p.stderr.read()) for p in procs)
+    assert [code for code, _ in results] == [0, 2], results
+    assert "being written by another process" in results[1][1] or "exists and is not empty" in results[1][1]
+    assert (out / "deck" / "in.eild").is_file() and not (out / ".eild-lmp.lock").exists()
+
+
+def test_a_lock_left_by_a_killed_process_is_taken_over(tmp_path):
+    import json
+    import socket
+
+    from eild_lmp._io import LOCK_NAME, lock_output_dir, release_output_dir
+    from eild_lmp.errors import OutputExistsError
+
+    d = tmp_path / "r"
+    d.mkdir()
+    (d / LOCK_NAME).write_text(json.dumps({"pid": 2**22 + 12345, "host": socket.gethostname(), "since": "then"}))
+    lock_output_dir(d)    # no such process: taken over
+    with pytest.raises(OutputExistsError, match="being written by another process"):
+        (d / LOCK_NAME).write_text(json.dumps({"pid": 1, "host": socket.gethostname(), "since": "now"}))
+        lock_output_dir(d)    # process 1 runs: held
+    (d / LOCK_NAME).unlink()
+    lock_output_dir(d)
+    release_output_dir(d)
+    assert not (d / LOCK_NAME).exists() and d.is_dir()    # not made by this process: kept
