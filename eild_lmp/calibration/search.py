@@ -30,6 +30,7 @@ from eild_lmp.calibration.config import CalibrationConfig, load_calibration
 from eild_lmp.calibration.evaluate import case_scenes, converged, loss, measured
 from eild_lmp.calibration.report import read_trials, write_report
 from eild_lmp.errors import InputError, OutputExistsError
+from eild_lmp.run.rundir import ended_summary
 
 logger = logging.getLogger(__name__)
 
@@ -205,8 +206,7 @@ def evaluate_params(path: str | Path, params: dict[str, float], out: str | Path)
     if world.Get_rank() == 0:
         summaries: dict[str, list[dict]] = {}
         for c in cases:
-            p = out / "cases" / c.key / "summary.json"
-            summaries.setdefault(c.test, []).append(json.loads(p.read_text()) if p.is_file() else {})
+            summaries.setdefault(c.test, []).append(ended_summary(out / "cases" / c.key) or {})
         result = measured(cfg, summaries)
     if groups > 1:
         comm.Free()
@@ -221,8 +221,7 @@ def _tell(cfg, study, out: Path, todo, cases, wall_s: float) -> None:
         for n, c in cases:
             if n != number:
                 continue
-            p = out / "cases" / c.key / "summary.json"
-            summaries.setdefault(c.test, []).append(json.loads(p.read_text()) if p.is_file() else {})
+            summaries.setdefault(c.test, []).append(ended_summary(out / "cases" / c.key) or {})
         macros = measured(cfg, summaries)
         value = loss(macros)
         record = {"number": number, "params": params, "macros": macros, "loss": value, "converged": converged(macros),

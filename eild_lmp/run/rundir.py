@@ -114,6 +114,15 @@ def run_status(path: str | os.PathLike) -> str:
     return "resumable" if (path / "checkpoint" / "latest.json").is_file() else "incomplete"
 
 
+def ended_summary(path: str | os.PathLike) -> dict[str, Any] | None:
+    """The summary of a run that has ended (completed, failed or interrupted), else None (missing,
+    still running, killed, or a summary torn by a crash)."""
+    try:
+        return RunDirectory(path).read_summary()
+    except InputError:
+        return None
+
+
 def prepare_output(path: str | os.PathLike, force: bool = False) -> RunDirectory:
     """Check that ``path`` may be written, before any expensive work.
 
