@@ -518,6 +518,17 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("eild-lmp: interrupted", file=sys.stderr)
         return 130
+    except OSError as err:
+        # a full disk, a quota, a directory made read-only: the machine's fault, named in one line
+        # (the traceback under -v)
+        if getattr(args, "verbosity", 0):
+            raise
+        import errno
+
+        what = {errno.ENOSPC: "the disk is full", errno.EDQUOT: "the disk quota is exceeded",
+                errno.EACCES: "permission denied", errno.EROFS: "the file system is read-only"}.get(err.errno)
+        _say_error(f"eild-lmp: error: {what or 'a file operation failed'}: {err} (-v shows where)")
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -283,3 +283,21 @@ def test_a_lock_left_by_a_killed_process_is_taken_over(tmp_path):
     lock_output_dir(d)
     release_output_dir(d)
     assert not (d / LOCK_NAME).exists() and d.is_dir()    # not made by this process: kept
+
+
+def test_a_full_disk_is_one_line_not_a_traceback(tmp_path, capsys, monkeypatch):
+    import errno
+
+    from eild_lmp.run import runner
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "o" / "bonds.csv"))
+
+    monkeypatch.setattr(runner, "write_outputs_of_specimen", full)
+    code, err = _main(capsys, "deck", SMALL_SCENE, "--out", tmp_path / "o")
+    lines = [line for line in err.splitlines() if "warning:" not in line]    # the small beam's resolution warning
+    assert code == 1 and len(lines) == 1, err
+    assert "the disk is full" in err and "bonds.csv" in err and "Traceback" not in err
+    assert not (tmp_path / "o" / ".eild-lmp.lock").exists()    # the lock is given back
+    with pytest.raises(OSError):
+        cli.main(["deck", str(SMALL_SCENE), "--out", str(tmp_path / "o2"), "-v"])    # -v: the traceback
