@@ -41,7 +41,7 @@ from typing import Annotated, Any, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator
 
-from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError
+from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError, RunInterruptedError
 from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_updates, read_toml, scene_from_dict
 from eild_lmp.run.rundir import run_status
 
@@ -434,6 +434,8 @@ def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: in
                 say(f"{label}: running {scene.name}")
                 run_scene(scene, rd, force=st in ("incomplete", "failed"), progress=progress,
                           checkpoint_every=checkpoint_every, comm=comm)
+        except RunInterruptedError:
+            raise    # Ctrl-C or SIGTERM stops the study (the case resumes from its checkpoint), not one case
         except RunFailedError as err:  # one failed case must not lose the others
             say(f"{label}: run failed: {err}")
             return "failed"

@@ -29,3 +29,24 @@ def test_a_signal_stops_the_run_and_the_summary_says_interrupted(tmp_path, sig, 
     assert s["status"] == "interrupted" and s["interrupted"]["signal"] == int(sig)
     assert f"interrupted by {sig.name}" in err and "Traceback" not in err
     assert os.path.getsize(out / "load.csv") > 0  # what ran is kept
+
+
+def test_ctrl_c_to_mpirun_stops_the_whole_study(tmp_path):
+    """mpirun passes Ctrl-C to every rank; the interrupted cases stop the study (each resumes from its
+    checkpoint later) instead of the study going on to its next cases."""
+    out = tmp_path / "study"
+    cmd = [bin_path("mpirun"), "-np", "2", bin_path("eild-lmp"), "study", str(SMALL_SCENE.parent / "paper_study_quick.toml"),
+           "--out", str(out), "--no-progress", "--replicates", "1"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.time() + 300
+    while not list(out.glob("cases/*/*/load.raw")):
+        assert p.poll() is None and time.time() < deadline, "the study ended before it could be interrupted"
+        time.sleep(0.2)
+    time.sleep(2.0)
+    p.send_signal(signal.SIGINT)
+    log = p.communicate(timeout=120)[0]
+    assert p.returncode != 0, log
+    lines = log.splitlines()
+    first = next(k for k, line in enumerate(lines) if "interrupted by SIGINT" in line)
+    assert not any(": running " in line for line in lines[first:]), log
+    assert "Traceback" not in log
