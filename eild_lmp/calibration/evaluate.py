@@ -31,6 +31,7 @@ class CaseSpec:
 
 def case_scenes(cfg: CalibrationConfig, base: Path, params: dict[str, float]) -> list[CaseSpec]:
     """The scenes of one evaluation, every test on every seed."""
+    from eild_lmp.batch import offset_seeds
     from eild_lmp.scene import load_scene, merge_updates, scene_from_dict
 
     updates: dict = {}
@@ -43,9 +44,7 @@ def case_scenes(cfg: CalibrationConfig, base: Path, params: dict[str, float]) ->
         data = merge_updates(merge_updates(load_scene(path).to_toml_dict(), cfg.overrides), extra)
         data = merge_updates(data, updates)
         for k in range(cfg.calibration.seeds):
-            d = json.loads(json.dumps(data))
-            d["specimen"]["seed"] = d["specimen"].get("seed", 1) + k
-            d["heterogeneity"]["seed"] = d["heterogeneity"].get("seed", 12345) + k
+            d = offset_seeds(json.loads(json.dumps(data)), k)
             d.pop("name", None)
             d.pop("description", None)
             digest = hashlib.sha256(json.dumps(d, sort_keys=True).encode()).hexdigest()[:12]

@@ -30,6 +30,7 @@ from eild_lmp.calibration.config import CalibrationConfig, load_calibration
 from eild_lmp.calibration.evaluate import case_scenes, converged, loss, measured
 from eild_lmp.calibration.report import read_trials, write_report
 from eild_lmp.errors import InputError, OutputExistsError
+from eild_lmp.batch import deal, run_case, split_world
 from eild_lmp.run.rundir import ended_summary
 
 logger = logging.getLogger(__name__)
@@ -144,7 +145,6 @@ def run_calibration(path: str | Path, out: str | Path, progress: bool = False) -
         ``report`` path (on every rank).
     """
     from eild_lmp.lammps.runtime import collective
-    from eild_lmp.study.cases import run_case, split_world
 
     cfg, path = load_calibration(path)
     world, comm, groups, color = split_world(cfg.calibration.ranks_per_case)
@@ -167,10 +167,9 @@ def run_calibration(path: str | Path, out: str | Path, progress: bool = False) -
             break
         cases = [(number, c) for number, params in todo for c in case_scenes(cfg, path.parent, params)]
         t_round = time.perf_counter()
-        for k, (number, c) in enumerate(cases):
-            if k % groups == color:
-                run_case(c.scene, out / "cases" / c.key, comm, say, f"trial {number} {c.test} seed {c.seed}",
-                         progress=progress and groups == 1)
+        for number, c in deal(cases, groups)[color]:
+            run_case(c.scene, out / "cases" / c.key, comm, say, f"trial {number} {c.test} seed {c.seed}",
+                     progress=progress and groups == 1)
         world.Barrier()
         if world.Get_rank() == 0:
             _tell(cfg, study, out, todo, cases, time.perf_counter() - t_round)
@@ -189,7 +188,6 @@ def evaluate_params(path: str | Path, params: dict[str, float], out: str | Path)
     The cases go to ``out/cases`` (the same cache as the calibration's), dealt to the
     MPI rank groups; every rank gets the measured targets (:func:`measured`).
     """
-    from eild_lmp.study.cases import run_case, split_world
 
     cfg, path = load_calibration(path)
     world, comm, groups, color = split_world(cfg.calibration.ranks_per_case)
@@ -198,9 +196,8 @@ def evaluate_params(path: str | Path, params: dict[str, float], out: str | Path)
     if world.Get_rank() == 0:
         (out / "cases").mkdir(parents=True, exist_ok=True)
     world.Barrier()
-    for k, c in enumerate(cases):
-        if k % groups == color:
-            run_case(c.scene, out / "cases" / c.key, comm, lambda m: None, f"{c.test} seed {c.seed}")
+    for c in deal(cases, groups)[color]:
+        run_case(c.scene, out / "cases" / c.key, comm, lambda m: None, f"{c.test} seed {c.seed}")
     world.Barrier()
     result = None
     if world.Get_rank() == 0:

@@ -43,7 +43,7 @@ from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError,
 
 from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError, RunInterruptedError
 from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_updates, read_toml, scene_from_dict
-from eild_lmp.run.rundir import run_status
+from eild_lmp.batch import deal, offset_seeds, run_case, split_world
 
 Shape = Union[float, str]
 
@@ -206,8 +206,7 @@ class Study:
             if sp.get("packing_file"):
                 raise InputError("replicates need generated packings: the base scene reads a packing_file",
                                  str(self.path))
-            sp["seed"] = sp.get("seed", 1) + replicate
-            het["seed"] = het.get("seed", 12345) + replicate
+            offset_seeds(data, replicate)
         if self.scale is not None and self.scale != 1:
             if sp.get("packing_file"):
                 raise InputError("scale (--scale) cannot shrink a specimen read from a packing_file", str(self.path))
@@ -295,10 +294,7 @@ def assign_cases(cases: list[Case], groups: int) -> list[list[Case]]:
         shape = math.inf if c.shape == "inf" else float(c.shape)
         return (shape, c.replicate)
 
-    out: list[list[Case]] = [[] for _ in range(groups)]
-    for k, c in enumerate(sorted(cases, key=cost_order)):
-        out[k % groups].append(c)
-    return out
+    return deal(sorted(cases, key=cost_order), groups)
 
 
 def _preflight(study: Study, groups: int) -> None:
@@ -314,28 +310,6 @@ def _preflight(study: Study, groups: int) -> None:
         raise InputError(f"{groups} cases at once (the largest: about {est.n_particles:,d} spheres) need up to "
                          f"{groups * est.memory_mb / 1024:.3g} GiB of memory; this machine has {limit / 1024:.3g} "
                          "GiB. Use fewer ranks, more --ranks-per-case, or --scale", study.name)
-
-
-def split_world(ranks_per_case: int):
-    """The MPI world split into groups of ``ranks_per_case`` ranks (LAMMPS's own communicator split).
-
-    Returns
-    -------
-    world, comm, groups, color
-        The world, this rank's group communicator (the world itself for one group),
-        the number of groups and this rank's group. Free ``comm`` when ``groups > 1``.
-    """
-    from eild_lmp.lammps import runtime as rt
-
-    world = rt.comm()
-    k = ranks_per_case
-    if world.Get_size() % k:
-        raise InputError(f"{world.Get_size()} MPI ranks cannot be split into cases of {k} ranks "
-                         "(--ranks-per-case must divide the rank count)")
-    groups = world.Get_size() // k
-    color = world.Get_rank() // k
-    comm = world.Split(color, world.Get_rank()) if groups > 1 else world
-    return world, comm, groups, color
 
 
 def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed: bool = False,
@@ -405,55 +379,5 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
     return world.bcast(result, root=0)
 
 
-def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: int | None = None,
-             progress: bool = False, retry_failed: bool = False) -> str:
-    """Run, resume or skip one case on ``comm`` (every rank of it calls this); its status afterwards.
-
-    A completed run directory is skipped, one with a checkpoint resumed, an
-    incomplete one started again; a failed one is run again only with
-    ``retry_failed``. ``say`` gets one line per step (rank 0 of ``comm`` prints).
-    """
-    from eild_lmp.ae.analysis import analyze_after_run
-    from eild_lmp.lammps.runtime import collective
-    from eild_lmp.run.runner import resume_run, run_scene
-
-    st = collective(lambda: run_status(rd), comm)
-    if st == "completed":
-        say(f"{label}: completed earlier, skipped")
-    elif st == "failed" and not retry_failed:
-        say(f"{label}: failed earlier (see {rd}/summary.json); --retry-failed runs it again")
-        return "failed"
-    else:
-        try:
-            if st == "resumable":
-                say(f"{label}: resuming from its checkpoint")
-                resume_run(rd, progress=progress, checkpoint_every=checkpoint_every, comm=comm)
-            else:
-                if st == "incomplete":
-                    say(f"{label}: an earlier run stopped before its first checkpoint; starting it again")
-                say(f"{label}: running {scene.name}")
-                run_scene(scene, rd, force=st in ("incomplete", "failed"), progress=progress,
-                          checkpoint_every=checkpoint_every, comm=comm)
-        except RunInterruptedError:
-            raise    # Ctrl-C or SIGTERM stops the study (the case resumes from its checkpoint), not one case
-        except RunFailedError as err:  # one failed case must not lose the others
-            say(f"{label}: run failed: {err}")
-            return "failed"
-        except EildError as err:
-            say(f"{label}: error: {err}")
-            return "failed"
-    if comm.Get_rank() == 0 and not (rd / "ae_summary.json").is_file():
-        try:
-            analyze_after_run(rd)
-        except EildError as err:  # the run is complete; its AE analysis can be redone
-            logger.warning(f"{label}: AE analysis failed: {err}")
-    if comm.Get_rank() == 0:
-        s = json.loads((rd / "summary.json").read_text())
-        v = s.get("validity") or {}
-        say(f"{label}: completed, peak {s.get('peak_load_N', float('nan')):.1f} N, "
-            + ("valid" if v.get("valid") else "INVALID: " + "; ".join(v.get("reasons", ["no validity"]))))
-    return "completed"
-
-
 __all__ = ["Study", "StudyConfig", "Case", "run_study", "shape_label", "prepare_study_dir",
-           "assign_cases", "case_key", "run_case", "split_world"]
+           "assign_cases", "case_key"]

@@ -23,6 +23,7 @@ FORBIDDEN = {
     "lammps": {"run", "study", "viz", "image", "cli"},
     "run": {"study", "cli"},
     "viz": {"lammps", "study", "cli"},
+    "batch": {"study", "calibration", "cli"},
     "study": {"cli"},
     "labtests": {"lammps", "run", "study", "viz", "cli"},
     "loadings": {"lammps", "run", "ae", "study", "viz", "image", "cli"},

@@ -1,0 +1,115 @@
+"""A batch of cases on MPI rank groups: the world split, the cases dealt, each run, resumed or skipped.
+
+The studies (:mod:`eild_lmp.study`) and the calibration (:mod:`eild_lmp.calibration`) both run
+batches of cases derived from a base scene; this is the one way they do it. Each case is an
+ordinary run directory (:mod:`eild_lmp.run`), analysed for AE when it completes.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any, Sequence, TypeVar
+
+from eild_lmp.errors import EildError, InputError, RunFailedError, RunInterruptedError
+from eild_lmp.run.rundir import run_status
+from eild_lmp.scene import Scene
+
+logger = logging.getLogger(__name__)
+
+T = TypeVar("T")
+
+
+def offset_seeds(data: dict[str, Any], k: int) -> dict[str, Any]:
+    """Replicate ``k`` of a scene dictionary: its packing and alpha_w seeds moved on by ``k`` (in place).
+
+    The seeds' defaults (1 and 12345) are the scene's own (:class:`eild_lmp.scene.SpecimenConfig`,
+    :class:`eild_lmp.scene.HeterogeneityConfig`); a resolved scene always holds them.
+    """
+    data["specimen"]["seed"] = data["specimen"].get("seed", 1) + k
+    data["heterogeneity"]["seed"] = data["heterogeneity"].get("seed", 12345) + k
+    return data
+
+
+def deal(items: Sequence[T], groups: int) -> list[list[T]]:
+    """The items dealt to ``groups`` rank groups in turn, in their order."""
+    out: list[list[T]] = [[] for _ in range(groups)]
+    for k, item in enumerate(items):
+        out[k % groups].append(item)
+    return out
+
+
+def split_world(ranks_per_case: int):
+    """The MPI world split into groups of ``ranks_per_case`` ranks (LAMMPS's own communicator split).
+
+    Returns
+    -------
+    world, comm, groups, color
+        The world, this rank's group communicator (the world itself for one group),
+        the number of groups and this rank's group. Free ``comm`` when ``groups > 1``.
+    """
+    from eild_lmp.lammps import runtime as rt
+
+    world = rt.comm()
+    k = ranks_per_case
+    if world.Get_size() % k:
+        raise InputError(f"{world.Get_size()} MPI ranks cannot be split into cases of {k} ranks "
+                         "(--ranks-per-case must divide the rank count)")
+    groups = world.Get_size() // k
+    color = world.Get_rank() // k
+    comm = world.Split(color, world.Get_rank()) if groups > 1 else world
+    return world, comm, groups, color
+
+
+def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: int | None = None,
+             progress: bool = False, retry_failed: bool = False) -> str:
+    """Run, resume or skip one case on ``comm`` (every rank of it calls this); its status afterwards.
+
+    A completed run directory is skipped, one with a checkpoint resumed, an
+    incomplete one started again; a failed one is run again only with
+    ``retry_failed``. ``say`` gets one line per step (rank 0 of ``comm`` prints).
+    """
+    from eild_lmp.ae.analysis import analyze_after_run
+    from eild_lmp.lammps.runtime import collective
+    from eild_lmp.run.runner import resume_run, run_scene
+
+    st = collective(lambda: run_status(rd), comm)
+    if st == "completed":
+        say(f"{label}: completed earlier, skipped")
+    elif st == "failed" and not retry_failed:
+        say(f"{label}: failed earlier (see {rd}/summary.json); --retry-failed runs it again")
+        return "failed"
+    else:
+        try:
+            if st == "resumable":
+                say(f"{label}: resuming from its checkpoint")
+                resume_run(rd, progress=progress, checkpoint_every=checkpoint_every, comm=comm)
+            else:
+                if st == "incomplete":
+                    say(f"{label}: an earlier run stopped before its first checkpoint; starting it again")
+                say(f"{label}: running {scene.name}")
+                run_scene(scene, rd, force=st in ("incomplete", "failed"), progress=progress,
+                          checkpoint_every=checkpoint_every, comm=comm)
+        except RunInterruptedError:
+            raise    # Ctrl-C or SIGTERM stops the study (the case resumes from its checkpoint), not one case
+        except RunFailedError as err:  # one failed case must not lose the others
+            say(f"{label}: run failed: {err}")
+            return "failed"
+        except EildError as err:
+            say(f"{label}: error: {err}")
+            return "failed"
+    if comm.Get_rank() == 0 and not (rd / "ae_summary.json").is_file():
+        try:
+            analyze_after_run(rd)
+        except EildError as err:  # the run is complete; its AE analysis can be redone
+            logger.warning(f"{label}: AE analysis failed: {err}")
+    if comm.Get_rank() == 0:
+        s = json.loads((rd / "summary.json").read_text())
+        v = s.get("validity") or {}
+        say(f"{label}: completed, peak {s.get('peak_load_N', float('nan')):.1f} N, "
+            + ("valid" if v.get("valid") else "INVALID: " + "; ".join(v.get("reasons", ["no validity"]))))
+    return "completed"
+
+
+__all__ = ["offset_seeds", "deal", "split_world", "run_case"]
