@@ -139,9 +139,17 @@ class LoadingTest:
     curves, axis_labels, marks
         The record's figure: (x column, y column, label) per curve, the axes' labels, and
         (summary key, label) of horizontal lines.
+    scaled_lengths : tuple of str
+        ``[loading]`` keys that are lengths of the loaders: a study's ``--scale`` scales them
+        with the specimen (when they hold a number).
+    study_report : str
+        What a shape study of this test reports: ``"claims"`` (the paper's claims on strength
+        and AE) or ``"macros"`` (the macro-properties per shape).
     """
 
     name = ""
+    scaled_lengths: tuple[str, ...] = ("end_zone_mm",)
+    study_report = "macros"
     load_columns: tuple[str, ...] = ()
     summary_keys: dict[str, str] = {}
     curves: tuple[tuple[str, str, str], ...] = ()

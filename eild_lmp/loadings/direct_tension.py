@@ -60,6 +60,7 @@ class DirectTension(LoadingTest):
     """``[loading] test = "direct_tension"``."""
 
     name = "direct_tension"
+    scaled_lengths = ("grip_length_mm", "end_zone_mm")
     load_columns = ("axial_strain", "tensile_stress_MPa", "load_N", "displacement_mm", "reaction_N",
                     "broken_tensile", "broken_shear")
     curves = (("axial_strain", "tensile_stress_MPa", "tension"),)

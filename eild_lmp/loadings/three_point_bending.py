@@ -36,6 +36,8 @@ class ThreePointBending(LoadingTest):
     """``[loading] test = "three_point_bending"``."""
 
     name = "three_point_bending"
+    scaled_lengths = ("loader_radius_mm",)
+    study_report = "claims"
     load_columns = ("deflection_mm", "load_N", "broken_tensile", "broken_shear", "reaction1_N", "reaction2_N")
     curves = (("deflection_mm", "load_N", "load"), ("deflection_mm", "reaction1_N", "support 1"),
               ("deflection_mm", "reaction2_N", "support 2"))

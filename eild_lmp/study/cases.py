@@ -44,6 +44,7 @@ from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError,
 from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError, RunInterruptedError
 from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_updates, read_toml, scene_from_dict
 from eild_lmp.batch import deal, offset_seeds, run_case, split_world
+from eild_lmp.loadings import loading_test
 
 Shape = Union[float, str]
 
@@ -212,7 +213,7 @@ class Study:
                 raise InputError("scale (--scale) cannot shrink a specimen read from a packing_file", str(self.path))
             for k in ("length_mm", "height_mm", "depth_mm"):
                 sp[k] = sp[k] * self.scale
-            for k in ("loader_radius_mm", "grip_length_mm", "end_zone_mm"):  # lengths of the loaders
+            for k in loading_test(data["loading"]["test"]).scaled_lengths:  # lengths of the loaders
                 v = data["loading"].get(k)
                 if isinstance(v, (int, float)):
                     data["loading"][k] = v * self.scale

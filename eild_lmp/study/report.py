@@ -178,7 +178,9 @@ def write_report(study_dir: str | Path, yade_reference: str | Path | None = None
     st = load_study(study_dir)
     if not st.cases:
         raise InputError(f"{study_dir} has no completed case to report on")
-    if next(iter(st.cases.values())).summary.get("test", "three_point_bending") != "three_point_bending":
+    from eild_lmp.loadings import loading_test
+
+    if loading_test(next(iter(st.cases.values())).summary.get("test", "three_point_bending")).study_report == "macros":
         from eild_lmp.study.macros import write_macro_report
 
         return write_macro_report(study_dir, st)
