@@ -338,6 +338,11 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
         ``cases``: ``{case key: status}`` after the study; ``report``: path or None.
     """
     from eild_lmp.lammps.runtime import collective
+    # the report's code is loaded now, with the rest: a study runs for hours, and code edited or
+    # updated meanwhile must not meet the code already loaded (measured: an AttributeError at the
+    # report of a study whose loadings had been edited while it ran)
+    from eild_lmp.study import claims, figures, macros, metrics  # noqa: F401 - what write_report loads
+    from eild_lmp.study.report import write_report
 
     world, comm, groups, color = split_world(study.ranks_per_case)
     collective(lambda: _preflight(study, groups), world)
@@ -372,8 +377,6 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
         result["cases"] = {c.key: result["cases"].get(c.key, "missing") for c in study.cases}
         if report and all(v in ("completed", "failed") for v in result["cases"].values()) and \
                 any(v == "completed" for v in result["cases"].values()):
-            from eild_lmp.study.report import write_report
-
             result["report"] = str(write_report(out))
     if groups > 1:
         comm.Free()
