@@ -10,10 +10,9 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     submod_attrs={
         "api": ["run_scene"],
         "runner": ["resume_run", "write_deck_dir", "format_summary", "preflight"],
-        "rundir": ["RunDirectory"],
+        "rundir": ["RunDirectory", "run_status", "ended_summary"],
         "results": ["RunResults", "load_run"],
-        "summary": ["load_results", "break_results", "break_modes", "trailing_mean"],
-        "validity": ["ValidityCriteria", "flexural_validity", "format_validity"],
+        "summary": ["break_results", "break_modes", "cumulative_modes"],
         "yade_runs": ["YadeRun", "read_yade_3pb"],
     },
 )

@@ -115,3 +115,16 @@ def test_the_import_graph_has_no_cycles_function_local_imports_included():
         if v not in state:
             visit(v)
     assert not cycles, "import cycles:\n" + "\n".join(" -> ".join(c) for c in cycles)
+
+
+def test_every_lazy_export_of_a_package_resolves():
+    """A name a package's __init__ promises (lazy_loader) is found where it says: a moved function
+    leaves no stale entry behind."""
+    import importlib
+
+    for module, path in _modules():
+        if path.name != "__init__.py":
+            continue
+        pkg = importlib.import_module(module)
+        for name in getattr(pkg, "__all__", []):
+            assert getattr(pkg, name) is not None, f"{module}.{name}"
