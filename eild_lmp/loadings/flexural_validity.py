@@ -37,7 +37,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.model.loading import ThreePointBending, distance_to_loaders
+from eild_lmp.loadings.beam_geometry import ThreePointBending, distance_to_loaders
 from eild_lmp.loadings.base import trailing_mean
 
 

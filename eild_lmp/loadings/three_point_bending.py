@@ -1,6 +1,6 @@
 """Three-point bending (the paper's test): a beam on two supports, a piston at mid-span.
 
-The geometry is :mod:`eild_lmp.model.loading`'s; the validity of a run (did it break
+The geometry is :mod:`eild_lmp.loadings.beam_geometry`'s; the validity of a run (did it break
 in flexure?) is :mod:`eild_lmp.loadings.flexural_validity`'s, computed from the same records.
 
 Results (as the Yade reference's analyze_3pb.py, unless stated):
@@ -21,7 +21,7 @@ import pandas as pd
 
 from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter as _formatter
 from eild_lmp.loadings.flexural_validity import ValidityCriteria, flexural_validity, format_validity
-from eild_lmp.model.loading import ThreePointBending as Geometry, flexural_period, three_point_bending
+from eild_lmp.loadings.beam_geometry import ThreePointBending as Geometry, flexural_period, three_point_bending
 
 
 #: below this beam height in largest sphere diameters no set-up tried gave valid tests reliably
@@ -108,7 +108,7 @@ class ThreePointBending(LoadingTest):
         return loading.elastic_zone_radii * geometry.loader_radius if loading.loader_contact == "elastic_zone" else 0.0
 
     def loader_distance(self, points, geometry: Geometry):
-        from eild_lmp.model.loading import distance_to_loaders
+        from eild_lmp.loadings.beam_geometry import distance_to_loaders
 
         return distance_to_loaders(points[:, 0], points[:, 2], geometry)
 

@@ -1,4 +1,4 @@
-"""The model: packing, bonds, heterogeneity, loading geometry, specimen and run plan (pure numpy, SI units).
+"""The model: packing, bonds, heterogeneity, specimen and run plan (pure numpy, SI units).
 
 Nothing here imports LAMMPS: a specimen can be built, inspected and written
 without a simulation engine.
@@ -16,7 +16,6 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         "heterogeneity": ["draw_alpha", "draw_empirical", "cross_section", "read_alpha_file", "load_eild"],
         "shapes": ["Cylinder", "cut"],
         "resources": ["ResourceEstimate", "estimate_resources", "check_resources"],
-        "loading": ["ThreePointBending", "three_point_bending", "distance_to_loaders", "flexural_period"],
         "specimen": ["Specimen", "build_specimen"],
         "plan": ["RunPlan", "make_plan", "elastic_zone_bonds", "temporal_window"],
         "timestep": ["critical_timestep"],

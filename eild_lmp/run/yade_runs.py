@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from eild_lmp.errors import InputError
-from eild_lmp.model.loading import ThreePointBending
+from eild_lmp.loadings.beam_geometry import ThreePointBending
 
 
 @dataclass(frozen=True)

@@ -36,7 +36,7 @@ import pandas as pd
 
 from eild_lmp.ae.stats import b_value as _b_value
 from eild_lmp.ae.stats import shortest_interval
-from eild_lmp.model.loading import ThreePointBending, distance_to_loaders
+from eild_lmp.loadings.beam_geometry import ThreePointBending, distance_to_loaders
 from eild_lmp.run.results import RunResults
 
 

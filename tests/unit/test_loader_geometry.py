@@ -7,7 +7,7 @@ RL, R, NSEG = 5e-3, 1.5e-3, 20
 
 
 def test_the_python_geometry_places_a_pad_as_the_plugin_builds_it():
-    from eild_lmp.model.loading import polygon_clearance, polygon_vertices
+    from eild_lmp.loadings.beam_geometry import polygon_clearance, polygon_vertices
 
     v = polygon_vertices(0.0, 0.0, RL, NSEG, pad=4e-3)
     assert len(v) == NSEG + 2

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from eild_lmp.model.loading import flexural_period, three_point_bending
+from eild_lmp.loadings.beam_geometry import flexural_period, three_point_bending
 from eild_lmp.loadings.base import trailing_mean
 from eild_lmp.model.timestep import critical_timestep
 

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from eild_lmp.model.loading import ThreePointBending, distance_to_loaders, loader_contact_lines
+from eild_lmp.loadings.beam_geometry import ThreePointBending, distance_to_loaders, loader_contact_lines
 from eild_lmp.loadings.flexural_validity import ValidityCriteria, flexural_validity, support_reaction_min_share
 
 from ..conftest import SHARED, requires_shared
