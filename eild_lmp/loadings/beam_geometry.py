@@ -18,7 +18,7 @@ import numpy as np
 
 
 @dataclass(frozen=True)
-class ThreePointBending:
+class BeamGeometry:
     """Loader positions of a three-point bending test.
 
     Attributes
@@ -84,7 +84,7 @@ class ThreePointBending:
         return 3.0 * load * self.span / (2.0 * self.depth * self.height**2)
 
 
-def loader_contact_lines(geometry: ThreePointBending) -> np.ndarray:
+def loader_contact_lines(geometry: BeamGeometry) -> np.ndarray:
     """(x, z) of the three lines where the loaders touch the beam [m]: support 1, support 2, piston."""
     r = geometry.loader_radius
     return np.array([
@@ -94,7 +94,7 @@ def loader_contact_lines(geometry: ThreePointBending) -> np.ndarray:
     ])
 
 
-def distance_to_loaders(x: np.ndarray, z: np.ndarray, geometry: ThreePointBending) -> np.ndarray:
+def distance_to_loaders(x: np.ndarray, z: np.ndarray, geometry: BeamGeometry) -> np.ndarray:
     """Distance in the x-z plane from each point to the nearest loader contact [m].
 
     The contact is the line where the loader touches the beam face, or with a
@@ -211,7 +211,7 @@ def three_point_bending(
     segments: int = 20,
     pad_radii: float = 0.0,
     cap_width: float = 0.0,
-) -> ThreePointBending:
+) -> BeamGeometry:
     """Place the supports and the piston around a specimen.
 
     Parameters
@@ -264,7 +264,7 @@ def three_point_bending(
         zp = _touching_z(px, pz, pr, xm, rc, above=True)
     # Yade's facetCylinder is 1.2 times as long as the beam is thick
     margin = 0.1 * depth
-    return ThreePointBending(
+    return BeamGeometry(
         loader_radius=float(rc),
         support_x=(float(x1), float(x2)),
         support_z=(z1, z2),

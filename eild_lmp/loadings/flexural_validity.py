@@ -37,7 +37,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.beam_geometry import ThreePointBending, distance_to_loaders
+from eild_lmp.loadings.beam_geometry import BeamGeometry, distance_to_loaders
 from eild_lmp.loadings.base import trailing_mean
 
 
@@ -98,7 +98,7 @@ def support_reaction_min_share(load: pd.DataFrame, step_at_peak: int, smooth_rec
     return float(np.min(np.minimum(r1[sel], r2[sel]) / (0.5 * p[sel])))
 
 
-def flexural_validity(load: pd.DataFrame, breaks: pd.DataFrame, geometry: ThreePointBending,
+def flexural_validity(load: pd.DataFrame, breaks: pd.DataFrame, geometry: BeamGeometry,
                       step_at_peak: int, smooth_records: int,
                       criteria: ValidityCriteria = ValidityCriteria()) -> dict:
     """The validity of a three-point bending run (see the module docstring).

@@ -21,7 +21,7 @@ import pandas as pd
 
 from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter as _formatter
 from eild_lmp.loadings.flexural_validity import ValidityCriteria, flexural_validity, format_validity
-from eild_lmp.loadings.beam_geometry import ThreePointBending as Geometry, flexural_period, three_point_bending
+from eild_lmp.loadings.beam_geometry import BeamGeometry as Geometry, flexural_period, three_point_bending
 
 
 #: below this beam height in largest sphere diameters no set-up tried gave valid tests reliably

@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 
 from eild_lmp.errors import InputError
-from eild_lmp.loadings.beam_geometry import ThreePointBending
+from eild_lmp.loadings.beam_geometry import BeamGeometry
 
 
 @dataclass(frozen=True)
@@ -31,7 +31,7 @@ class YadeRun:
         ``step, time_s, deflection_mm, load_N, reaction1_N, reaction2_N``.
     breaks : DataFrame
         ``step, x_m, y_m, z_m, mode`` (contact points of the cracks).
-    geometry : ThreePointBending
+    geometry : BeamGeometry
         Loader positions (facet-cylinder axes), span, height, depth.
     smooth_records : int
         The run's smoothing window [records].
@@ -41,7 +41,7 @@ class YadeRun:
 
     load: pd.DataFrame
     breaks: pd.DataFrame
-    geometry: ThreePointBending
+    geometry: BeamGeometry
     smooth_records: int
     step_at_peak: int
 
@@ -68,7 +68,7 @@ def read_yade_3pb(run_dir: str | Path, key: str = "3pb") -> YadeRun:
     ax = info["cyl_axes"]
     z_lo, z_hi = info["aabb"][0][2], info["aabb"][1][2]
     margin = 0.1 * info["Z"]
-    geometry = ThreePointBending(
+    geometry = BeamGeometry(
         loader_radius=float(info["cyl_radius"]),
         support_x=(float(ax["sup1"][1]), float(ax["sup2"][1])),
         support_z=(float(ax["sup1"][0]), float(ax["sup2"][0])),

@@ -36,7 +36,7 @@ import pandas as pd
 
 from eild_lmp.ae.stats import b_value as _b_value
 from eild_lmp.ae.stats import shortest_interval
-from eild_lmp.loadings.beam_geometry import ThreePointBending, distance_to_loaders
+from eild_lmp.loadings.beam_geometry import BeamGeometry, distance_to_loaders
 from eild_lmp.run.results import RunResults
 
 
@@ -56,8 +56,8 @@ class Trace:
         return np.abs(np.asarray(x, float) - self.x_at(z)) / math.sqrt(1.0 + self.b**2)
 
 
-def geometry(r: RunResults) -> ThreePointBending:
-    return ThreePointBending(**{k: tuple(v) if isinstance(v, list) else v
+def geometry(r: RunResults) -> BeamGeometry:
+    return BeamGeometry(**{k: tuple(v) if isinstance(v, list) else v
                                 for k, v in r.summary["plan"]["geometry"].items()})
 
 

@@ -6,12 +6,12 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from eild_lmp.loadings.beam_geometry import ThreePointBending, distance_to_loaders, loader_contact_lines
+from eild_lmp.loadings.beam_geometry import BeamGeometry, distance_to_loaders, loader_contact_lines
 from eild_lmp.loadings.flexural_validity import ValidityCriteria, flexural_validity, support_reaction_min_share
 
 from ..conftest import SHARED, requires_shared
 
-GEOM = ThreePointBending(loader_radius=5e-3, support_x=(10e-3, 230e-3), support_z=(-5e-3, -5e-3), piston_x=120e-3,
+GEOM = BeamGeometry(loader_radius=5e-3, support_x=(10e-3, 230e-3), support_z=(-5e-3, -5e-3), piston_x=120e-3,
                          piston_z=85e-3, y_lo=-4e-3, y_hi=44e-3, span=220e-3, height=80e-3, depth=40e-3)
 
 
