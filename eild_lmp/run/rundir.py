@@ -138,11 +138,10 @@ def prepare_output(path: str | os.PathLike, force: bool = False) -> RunDirectory
     ------
     OutputExistsError
         ``path`` exists and is not empty (and ``force`` is not set, or it is
-        not an eild-lmp directory).
+        not an eild-lmp directory), or another running process holds it
+        (:func:`eild_lmp._io.lock_output_dir`).
     InputError
         ``path`` is empty, or holds characters LAMMPS cannot take in a file name.
-    OutputExistsError
-        Another running process holds the directory (:func:`eild_lmp._io.lock_output_dir`).
     """
     rd = RunDirectory(path)
     claim_output_dir(rd.path, force, MARKERS, "an eild-lmp run or deck directory")

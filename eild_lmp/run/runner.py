@@ -36,7 +36,7 @@ from eild_lmp.lammps.reporters import (
     StopRule,
     break_state_reporter,
 )
-from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output, write_scene
+from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output, run_status, write_scene
 from eild_lmp._io import check_lammps_path, lock_output_dir, release_output_dir, write_csv, write_json, write_text
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen, build_specimen
@@ -262,8 +262,6 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
         No checkpoint, a completed run, a scene that no longer builds the run's
         specimen, or a checkpoint another eild-lmp version wrote; nothing is changed.
     """
-    import json
-
     from eild_lmp.scene import load_scene
 
     t_start = time.perf_counter()
@@ -272,11 +270,8 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
     rd = RunDirectory(run_dir)
 
     def load():
-        try:
-            status = json.loads(rd.summary.read_text()).get("status") if rd.summary.is_file() else None
-        except (ValueError, AttributeError):
-            status = None    # a summary torn by a crash: the resume writes it again
-        if status == "completed":
+        # a summary torn by a crash counts as not completed: the resume writes it again
+        if run_status(rd.path) == "completed":
             raise InputError(f"{rd.path} already completed; nothing to resume")
         cp = read_checkpoint(rd / "checkpoint")
         scene = load_scene(rd.scene)
