@@ -13,7 +13,6 @@
 from __future__ import annotations
 
 import logging
-
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -25,6 +24,8 @@ from eild_lmp._io import claim_output_dir, write_csv, write_json
 from eild_lmp.image.edges import edge_lengths
 from eild_lmp.image.grains import grain_geometry, grains_frame, read_image, read_labels, segment_grains
 from eild_lmp.image.weibull import fit_weibull
+
+logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -76,8 +77,6 @@ def analyse(image_or_labels: np.ndarray, params: EildParameters):
     fit = fit_weibull(edges["length_um"].to_numpy(), bootstrap=params.bootstrap, seed=params.seed)
     return labels, grains, edges, fit
 
-
-logger = logging.getLogger(__name__)
 
 #: measured 2026-12-21 on Voronoi grain images of 1 and 4 megapixels (`eild-lmp eild`, this 2-core
 #: machine, 1 rank): peak memory 328 and 611 MB, 19 and 64 s. A conservative line through them.

@@ -182,11 +182,14 @@ def _check_steps(scene: Scene, dt: float, dt_critical: float, max_steps: int, wi
     sol = scene.solver
     what = f"[solver] dt_s = {dt:.4g} s" if sol.dt_s is not None else (
         f"[solver] timestep_fraction = {sol.timestep_fraction:g} (dt = {dt:.4g} s)")
-    worst = max(max_steps, window_steps)
-    if worst > MAX_RUN_STEPS:
-        raise InputError(f"{what} needs {worst:.3g} steps ({'the run' if worst == max_steps else 'the stop rule window'}), "
-                         f"more than LAMMPS can count ({MAX_RUN_STEPS:,d}); the critical step is "
-                         f"{dt_critical:.4g} s: use a time step near it, or set [solver] max_steps")
+    if max_steps > MAX_RUN_STEPS:
+        raise InputError(f"{what} needs {max_steps:.3g} steps for the run, more than LAMMPS can count "
+                         f"({MAX_RUN_STEPS:,d}); the critical step is {dt_critical:.4g} s: use a time step near it, "
+                         "or set [solver] max_steps")
+    if window_steps > MAX_RUN_STEPS:
+        raise InputError(f"{what} needs {window_steps:.3g} steps for the stop rule window (about one flexural "
+                         f"period), more than LAMMPS can count ({MAX_RUN_STEPS:,d}); the critical step is "
+                         f"{dt_critical:.4g} s: use a time step near it")
 
 
 def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
