@@ -41,7 +41,7 @@ from typing import Annotated, Any, Union
 
 from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator
 
-from eild_lmp.errors import EildError, InputError, OutputExistsError, RunFailedError, RunInterruptedError
+from eild_lmp.errors import InputError, OutputExistsError
 from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_updates, read_toml, scene_from_dict
 from eild_lmp.batch import deal, offset_seeds, run_case, split_world
 from eild_lmp.loadings import loading_test
