@@ -46,7 +46,6 @@ def test_ctrl_c_to_mpirun_stops_the_whole_study(tmp_path):
     p.send_signal(signal.SIGINT)
     log = p.communicate(timeout=120)[0]
     assert p.returncode != 0, log
-    lines = log.splitlines()
-    first = next(k for k, line in enumerate(lines) if "interrupted by SIGINT" in line)
-    assert not any(": running " in line for line in lines[first:]), log
-    assert "Traceback" not in log
+    # the signal came during each group's first case: no group may start another
+    assert sum(": running " in line for line in log.splitlines()) <= 2, log
+    assert "interrupted" in log and "Traceback" not in log
