@@ -139,31 +139,6 @@ def write_text(path: Path, text: str) -> None:
 
 
 
-# LAMMPS splits an input line at white space, starts a comment at '#', substitutes at '$' and takes
-# quotes and '&' as its own; it does not substitute variables inside quotes, so a deck cannot quote a
-# path it receives in a variable
-_LAMMPS_UNSAFE = set(" \t\n\r#$\"'&")
-
-
-def check_lammps_path(path: str | os.PathLike, what: str) -> None:
-    """Refuse a path that LAMMPS's input parser would split or alter.
-
-    Raises
-    ------
-    InputError
-        ``path`` (resolved) holds white space or one of ``# $ " ' &``; the message names the
-        characters and the path.
-    """
-    from eild_lmp.errors import InputError
-
-    full = str(Path(path).resolve())
-    bad = sorted(set(full) & _LAMMPS_UNSAFE)
-    if bad:
-        shown = ", ".join("a space" if c == " " else repr(c) for c in bad)
-        raise InputError(f"{what} {full!r} holds {shown}: LAMMPS reads its file names as words of an input line "
-                         "and would split or change it; choose a path without these characters")
-
-
 #: the file by which a process holds an output directory while it writes it
 LOCK_NAME = ".eild-lmp.lock"
 _CREATED: set[Path] = set()    # directories this process made when it took them

@@ -7,6 +7,7 @@ Exit status: 0 on success, 2 for bad input (nothing is written or changed),
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 
 from eild_lmp import __version__
@@ -131,7 +132,7 @@ def _cmd_deck(args) -> int:
 
     scene = load_scene(args.scene)
     rd = write_deck_dir(scene, args.out, force=args.force)
-    print(f"deck written to {rd.deck}; run it with:  cd {rd.path} && lmp -in deck/in.eild")
+    print(f"deck written to {rd.deck}; run it with:  cd {shlex.quote(str(rd.path))} && lmp -in deck/in.eild")
     return 0
 
 

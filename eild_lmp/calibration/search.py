@@ -50,9 +50,8 @@ def _identity(resolved: dict) -> dict:
 
 def _prepare(cfg: CalibrationConfig, path: Path, out: Path) -> Path:
     """The calibration directory: new, or this calibration's own (resumed); anything else is refused."""
-    from eild_lmp._io import check_lammps_path, write_json
+    from eild_lmp._io import write_json
 
-    check_lammps_path(out, "the calibration directory")    # its trials are LAMMPS runs
     out = Path(out)
     marker = out / "calibration.json"
     if out.exists() and any(out.iterdir()):

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from eild_lmp.lammps import runtime as rt
+from eild_lmp.lammps.paths import LammpsNames
 from eild_lmp.laws import bond_law as law_named
 
 
@@ -113,6 +114,7 @@ def pair_break(
             f.write(header)
             np.savetxt(f, rows, fmt=fmt)
         lmp = rt.new_lammps(world=rt.mpi().COMM_SELF)
+        names = LammpsNames()    # TMPDIR may hold white space
         try:
             v = speed
             if motion == "tension":
@@ -135,9 +137,9 @@ def pair_break(
                 dx = f"-{v!r}*dt*(step*(step<{tc})+{tc}*(step>={tc}))"
                 dz = f"{v!r}*dt*(step-{tc})*(step>={tc})"
             if law.needs_plugin:
-                from eild_lmp.lammps.plugin import load_command
+                from eild_lmp.lammps.plugin import plugin_path
 
-                lmp.command(load_command())
+                lmp.command(f"plugin load {names(plugin_path())}")
             lmp.commands_string("\n".join((
                 "units si",
                 "atom_style bpm/sphere",
@@ -145,9 +147,9 @@ def pair_break(
                 law.newton(),
                 f"comm_modify vel yes cutoff {2 * d0!r}",
                 law.special_bonds(),
-                f"read_data {data}",
+                f"read_data {names(data)}",
                 law.bond_style("1"),
-                f"include {coeffs}",
+                f"include {names(coeffs)}",
                 "pair_style zero 0.01 nocoeff",
                 "pair_coeff * *",
                 f"timestep {dt!r}",
@@ -186,6 +188,7 @@ def pair_break(
                 done += chunk
         finally:
             lmp.close()
+            names.close()
     h = np.array(hist) if hist else np.empty((0, 3))
     broke = state["broke"] >= 0
     last = h[h[:, 0] < state["broke"]][-1] if broke and len(h) else (h[-1] if len(h) else [np.nan] * 3)

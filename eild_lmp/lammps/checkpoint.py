@@ -83,7 +83,7 @@ def write_checkpoint(eng, directory: Path, meta: dict | None = None) -> None:
     if eng.rank == 0:
         directory.mkdir(parents=True, exist_ok=True)
     eng.comm.Barrier()
-    eng.lmp.command(f"write_restart {tmp}")
+    eng.lmp.command(f"write_restart {eng.name(tmp)}")
     if eng.rank == 0:
         os.replace(tmp, restart)
         payload = {"format": FORMAT, "eild_lmp_version": __version__, "step": step, "states": states,

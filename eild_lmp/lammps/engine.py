@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import re
 import time
 import traceback
@@ -31,6 +32,7 @@ from eild_lmp.lammps import runtime as rt
 from eild_lmp.lammps.atoms import AtomLookup, TagSort
 from eild_lmp.lammps.breaks import BreakReader
 from eild_lmp.lammps.checkpoint import write_checkpoint
+from eild_lmp.lammps.paths import LammpsNames
 from eild_lmp.lammps.probe import BondProbe
 from eild_lmp.lammps.reporter import Breaks, Reporter, overrides
 from eild_lmp.laws import BondStates
@@ -80,10 +82,11 @@ class Engine:
         #: (signal, step) when SIGINT or SIGTERM stopped the run (lammps.runtime.interrupt_handlers)
         self.interrupted: tuple[int, int] | None = None
         self.stop_reason: str | None = None
-        deckdir = str(Path(setup_file).parent.resolve())
-        args = ["-var", "deckdir", deckdir, "-var", "outdir", str(outdir)]
+        #: plain names of the paths this instance reads and writes (see :meth:`name`)
+        self.names = LammpsNames()
+        args = ["-var", "deckdir", self.name(Path(setup_file).parent.resolve()), "-var", "outdir", self.name(outdir)]
         for k, v in (variables or {}).items():
-            args += ["-var", k, str(v)]
+            args += ["-var", k, self.name(v) if isinstance(v, os.PathLike) else str(v)]
         self.lmp = rt.new_lammps(log=log, args=args, world=self.comm)
         try:
             self.lmp.file(str(setup_file))
@@ -377,6 +380,10 @@ class Engine:
             "wall_reporters_min_s": hooks_min,
         }
 
+    def name(self, path: str | os.PathLike) -> str:
+        """The name to write for ``path`` in a LAMMPS command (see :mod:`eild_lmp.lammps.paths`)."""
+        return self.names(path)
+
     def close(self) -> None:
         import gc
 
@@ -385,6 +392,7 @@ class Engine:
             self.lmp.close()
         except Exception:  # pragma: no cover - best effort at shutdown
             pass
+        self.names.close()
 
 
 def _due(r: Reporter, step: int) -> bool:

@@ -30,7 +30,7 @@ import os
 from pathlib import Path
 from typing import Any
 
-from eild_lmp._io import check_lammps_path, claim_output_dir, clear_output_dir, lock_output_dir, write_text
+from eild_lmp._io import claim_output_dir, clear_output_dir, lock_output_dir, write_text
 from eild_lmp.errors import InputError
 
 #: files whose presence marks a directory as an eild-lmp run or deck directory
@@ -141,11 +141,10 @@ def prepare_output(path: str | os.PathLike, force: bool = False) -> RunDirectory
         not an eild-lmp directory), or another running process holds it
         (:func:`eild_lmp._io.lock_output_dir`).
     InputError
-        ``path`` is empty, or holds characters LAMMPS cannot take in a file name.
+        ``path`` is empty or white space.
     """
     rd = RunDirectory(path)
     claim_output_dir(rd.path, force, MARKERS, "an eild-lmp run or deck directory")
-    check_lammps_path(rd.path, "the output directory")
     # taken at once (created if missing, then locked), so that a second command started alongside
     # into the same directory is refused here rather than both writing it; released at the end
     lock_output_dir(rd.path)

@@ -37,7 +37,7 @@ from eild_lmp.lammps.reporters import (
     break_state_reporter,
 )
 from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output, run_status, write_scene
-from eild_lmp._io import check_lammps_path, lock_output_dir, release_output_dir, write_csv, write_json, write_text
+from eild_lmp._io import lock_output_dir, release_output_dir, write_csv, write_json, write_text
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen, build_specimen
 from eild_lmp.run.summary import break_modes, break_results, cumulative_modes
@@ -91,7 +91,7 @@ def preflight(scene: Scene, n_ranks: int = 1):
     from eild_lmp.model.resources import check_resources
 
     est = check_resources(scene, n_ranks, source=f"scene {scene.name!r}")
-    check_lammps_path(plugin_path(), "the compiled plugin (set XDG_CACHE_HOME to move its cache)")
+    plugin_path()    # a missing or stale plugin is refused here, before anything is written
     from eild_lmp.loadings import loading_test
 
     warning = loading_test(scene.loading.test).resolution(scene)[1]
@@ -471,7 +471,7 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
             raise
     if scene.output.dump_every:
         eng.lmp.command(
-            f"dump traj all custom {scene.output.dump_every} {rd.path}/traj.lammpstrj {TRAJ_COLUMNS}"
+            f"dump traj all custom {scene.output.dump_every} {eng.name(rd / 'traj.lammpstrj')} {TRAJ_COLUMNS}"
         )
         # %g keeps 6 digits: 50 nm on a 0.1 m beam, as large as the displacements before the peak
         eng.lmp.command("dump_modify traj sort id format float %.10g" + (" append yes" if resume else ""))
@@ -501,7 +501,7 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
         try:
             eng.lmp.command("undump traj")
             if eng.current_step() % scene.output.dump_every:
-                eng.lmp.command(final_frame_command(f"{rd.path}/traj.lammpstrj"))
+                eng.lmp.command(final_frame_command(eng.name(rd / "traj.lammpstrj")))
         except Exception:  # LAMMPS may be unusable after its error: keep the frames written
             pass
     modes = classifier.gathered(eng) if classifier is not None else breaks.law_states()

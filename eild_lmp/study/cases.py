@@ -248,12 +248,7 @@ def prepare_study_dir(study: Study, out: str | Path) -> Path:
     OutputExistsError
         ``out`` exists and is not this study's directory (other file, other
         shapes, scale, scene settings, or a case both have that differs).
-    InputError
-        ``out`` holds characters LAMMPS cannot take in a file name.
     """
-    from eild_lmp._io import check_lammps_path
-
-    check_lammps_path(out, "the study directory")    # its cases are LAMMPS runs
     out = Path(out)
     marker = out / "study.json"
     want = json.loads(json.dumps(study.resolved()))

@@ -193,9 +193,6 @@ def test_existing_output_is_never_overwritten(tmp_path, capsys, existing_run):
     (["weibull", "{tmp}/none.txt"], "cannot read"),
     (["plot-heterogeneity", "--shapes", "2,-1", "--out", "{tmp}/h"], "--shapes"),
     (["study", SMALL_SCENE.parent / "paper_study.toml", "--out", "{tmp}/s", "--scale", "2"], "--scale"),
-    (["run", SMALL_SCENE, "--out", "{tmp}/a b"], "holds a space: LAMMPS reads its file names as words"),
-    (["deck", SMALL_SCENE, "--out", "{tmp}/x#1"], "holds '#'"),
-    (["study", SMALL_SCENE.parent / "paper_study.toml", "--out", "{tmp}/my study", "--scale", "0.25"], "holds a space"),
 ])
 def test_bad_arguments(tmp_path, capsys, args, expect):
     from skimage import io

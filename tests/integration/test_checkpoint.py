@@ -1,6 +1,7 @@
 """Checkpoint and resume: on one rank a run with checkpoints, and one killed with SIGKILL and
 resumed, give the same files as the same run without checkpoints; on two ranks a killed and
-resumed run gives the files of the run left alone with the same checkpoint interval."""
+resumed run gives the files of the run left alone with the same checkpoint interval. The killed
+run's directory has white space, '#', '$', quotes and '&' in its name."""
 
 import json
 import os
@@ -65,7 +66,8 @@ def test_killed_run_resumes_to_identical_outputs(tmp_path, law, ae_mode, ranks):
         for f in ("load.csv", "breaks.csv", "ae_events.csv", "bonds.csv"):
             assert (plain / f).read_bytes() == (ref / f).read_bytes(), f
 
-    out = tmp_path / "killed"
+    # in a directory whose name LAMMPS would split and cut (the engine gives it a link of a plain name)
+    out = tmp_path / "killed run #1 $x 'q' & y"
     killed_at = _run_and_kill(scene, out, ranks=ranks)
     s = json.loads((out / "summary.json").read_text())
     assert s["status"] != "completed"

@@ -84,14 +84,32 @@ def test_an_empty_output_path_or_the_current_directory_is_never_replaced(tmp_pat
 
 
 @pytest.mark.parametrize("name", ["a b", "tab\there", "x#1", "cost$", 'q"uote', "it's", "a&b"])
-def test_a_run_directory_lammps_would_misread_is_refused_before_it_is_made(tmp_path, name):
-    from eild_lmp.errors import InputError
-    from eild_lmp.run.rundir import prepare_output
+def test_a_path_lammps_would_misread_gets_a_plain_name_for_the_same_file(tmp_path, name):
+    import os
+    from pathlib import Path
 
-    with pytest.raises(InputError, match="LAMMPS reads its file names as words"):
-        prepare_output(tmp_path / name / "run")
-    assert not (tmp_path / name).exists()
-    prepare_output(tmp_path / "plain-name_1.2+x" / "run")    # what LAMMPS takes as one word passes
+    from eild_lmp.lammps.paths import LammpsNames, is_plain
+
+    run = tmp_path / name / "run"
+    run.mkdir(parents=True)
+    names = LammpsNames()
+    given = names(run)
+    assert given != str(run) and is_plain(given)
+    # files made later below the linked directory (checkpoints) go through the same link
+    (run / "checkpoint").mkdir()
+    later = names(run / "checkpoint" / "restart.1000.lmp")
+    assert is_plain(later) and later.startswith(given + os.sep)
+    Path(later).write_text("x")
+    assert (run / "checkpoint" / "restart.1000.lmp").read_text() == "x"
+    # a file whose own name is not plain gets a link of its own
+    odd = run / name
+    odd.write_text("y")
+    assert is_plain(names(odd)) and Path(names(odd)).read_text() == "y"
+    # a plain path is passed as it is: the deck of a plain run directory is unchanged
+    assert names(tmp_path / "plain-name_1.2+x") == str(tmp_path / "plain-name_1.2+x")
+    link_dir = Path(given).parent
+    names.close()
+    assert not link_dir.exists() and (run / "checkpoint" / "restart.1000.lmp").is_file()
 
 
 def test_a_run_that_has_not_ended_or_a_torn_summary_is_named_not_read(tmp_path):
