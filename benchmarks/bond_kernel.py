@@ -105,9 +105,9 @@ def main() -> None:
     ap.add_argument("--baseline", default="98e067e", help="commit whose plugin is the baseline ('' for none)")
     args = ap.parse_args()
     from eild_lmp.lammps.plugin import plugin_path
-    from eild_lmp.model.plan import make_plan
+    from eild_lmp.plan import make_plan
     from eild_lmp.model.specimen import build_specimen
-    from eild_lmp.run.rundir import RunDirectory
+    from eild_lmp.rundir import RunDirectory
     from eild_lmp.run.runner import write_outputs_of_specimen
     from eild_lmp.scene import load_scene
 

@@ -28,7 +28,7 @@ def main() -> None:
     ap.add_argument("--fractions", default="0.1,0.2,0.3,0.5,0.7,0.9,1.0,1.2,1.5,2.0,3.0")
     ap.add_argument("--ranks", type=int, default=1)
     args = ap.parse_args()
-    from eild_lmp.model.plan import make_plan
+    from eild_lmp.plan import make_plan
     from eild_lmp.scene import load_scene
     from eild_lmp.model.specimen import build_specimen
 

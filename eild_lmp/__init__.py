@@ -35,8 +35,10 @@ _LAZY = {"Scene": ("eild_lmp.scene", "Scene"), "load_scene": ("eild_lmp.scene", 
          "build_specimen": ("eild_lmp.model.specimen", "build_specimen"),
          "list_examples": ("eild_lmp.examples", "list_examples"),
          "write_example": ("eild_lmp.examples", "write_example"),
-         "run_scene": ("eild_lmp.run.api", "run_scene"), "load_run": ("eild_lmp.run.results", "load_run"),
-         "RunResults": ("eild_lmp.run.results", "RunResults"), "resume_run": ("eild_lmp.run.runner", "resume_run"),
+         "run_scene": ("eild_lmp.api", "run_scene"), "load_run": ("eild_lmp.run.results", "load_run"),
+         "RunResults": ("eild_lmp.run.results", "RunResults"),
+         "RunDirectory": ("eild_lmp.rundir", "RunDirectory"), "RunPlan": ("eild_lmp.plan", "RunPlan"),
+         "make_plan": ("eild_lmp.plan", "make_plan"), "resume_run": ("eild_lmp.run.runner", "resume_run"),
          "Study": ("eild_lmp.study.cases", "Study"), "run_study": ("eild_lmp.study.cases", "run_study")}
 
 

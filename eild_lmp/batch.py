@@ -7,13 +7,12 @@ ordinary run directory (:mod:`eild_lmp.run`), analysed for AE when it completes.
 
 from __future__ import annotations
 
-import json
 import logging
 from pathlib import Path
 from typing import Any, Sequence, TypeVar
 
 from eild_lmp.errors import EildError, InputError, RunFailedError, RunInterruptedError
-from eild_lmp.run.rundir import run_status
+from eild_lmp.rundir import ended_summary, run_status
 from eild_lmp.scene import Scene
 
 logger = logging.getLogger(__name__)
@@ -70,7 +69,7 @@ def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: in
     incomplete one started again; a failed one is run again only with
     ``retry_failed``. ``say`` gets one line per step (rank 0 of ``comm`` prints).
     """
-    from eild_lmp.ae.analysis import analyze_after_run
+    from eild_lmp.api import analyze_after_run
     from eild_lmp.lammps.runtime import collective
     from eild_lmp.run.runner import resume_run, run_scene
 
@@ -105,7 +104,7 @@ def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: in
         except EildError as err:  # the run is complete; its AE analysis can be redone
             logger.warning(f"{label}: AE analysis failed: {err}")
     if comm.Get_rank() == 0:
-        s = json.loads((rd / "summary.json").read_text())
+        s = ended_summary(rd) or {}
         v = s.get("validity") or {}
         say(f"{label}: completed, peak {s.get('peak_load_N', float('nan')):.1f} N, "
             + ("valid" if v.get("valid") else "INVALID: " + "; ".join(v.get("reasons", ["no validity"]))))

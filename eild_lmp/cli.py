@@ -24,7 +24,7 @@ def _out_path(text: str) -> str:
 def _finish_run(summary: dict, run_dir, last_line: str) -> None:
     """On rank 0: the summary, the scene's automatic AE analysis (no LAMMPS needed), a last line."""
     from eild_lmp.lammps import runtime as rt
-    from eild_lmp.run.api import conclude_run
+    from eild_lmp.api import conclude_run
     from eild_lmp.run.runner import format_summary
 
     if rt.rank() != 0:
@@ -141,7 +141,12 @@ def _cmd_ae(args) -> int:
 
     a = AEAnalysis(args.run_dir, lam=args.lam, cluster=not args.no_cluster, log_base=args.log,
                    rupture_breaks=args.rupture_breaks, b_min_events=args.b_min_events).run()
-    paths = a.save(suffix=args.suffix, force=args.force, plots=not args.no_plots)
+    paths = a.save(suffix=args.suffix, force=args.force)
+    if not args.no_plots:
+        from eild_lmp.viz.plots import write_ae_figures
+
+        paths.update(write_ae_figures(a.rd.path, a.results.events, a.results.summary,
+                                      title=a.run_summary.get("scene", ""), suffix=args.suffix))
     _print_ae(a.results.summary)
     for k, v in paths.items():
         print(f"  {k:10s} {v}")
@@ -188,7 +193,11 @@ def _cmd_eild(args) -> int:
                             watershed=not args.no_watershed, min_area_px=args.min_area_px,
                             min_distance_px=args.min_distance_px, bright_grains=not args.dark_grains,
                             labels_input=args.labels, bootstrap=args.bootstrap, seed=args.seed)
-    r = run_eild(args.image, args.out, params, force=args.force)
+    from eild_lmp.viz.eild import write_eild_figures
+
+    run = run_eild(args.image, args.out, params, force=args.force)
+    write_eild_figures(run)
+    r = run.summary
     ci = r["shape_ci95"]
     print(f"{r['n_grains']} grains, {r['n_edges']} edges: Weibull shape {r['shape']:.4g}"
           + (f" (95 % CI {ci[0]:.3g}-{ci[1]:.3g})" if ci else "")

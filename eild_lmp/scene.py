@@ -36,6 +36,7 @@ from pydantic import (
 )
 
 from eild_lmp.errors import InputError
+from eild_lmp.loadings import TESTS
 
 Axis = Literal["height", "length", "depth"]
 
@@ -258,31 +259,17 @@ class ValidityConfig(_Section):
     )
 
 
-#: the loading tests (one class each in eild_lmp.loadings) and the specimen shapes each accepts
-TEST_SHAPES: dict[str, tuple[str, ...]] = {
-    "three_point_bending": ("box",),
-    "ucs": ("cylinder", "box"),
-    "brazilian": ("disc",),
-    "direct_tension": ("box", "cylinder"),
-}
+#: the loading tests (one class each in eild_lmp.loadings, which declares them) and the specimen
+#: shapes each accepts
+TEST_SHAPES: dict[str, tuple[str, ...]] = {name: cls.specimen_shapes for name, cls in TESTS.items()}
 #: [loading] keys that belong to one test only (the others refuse them)
-TEST_ONLY_KEYS: dict[str, str] = {
-    **{k: "three_point_bending" for k in (
-        "loader_radius_mm", "support_inset_radii", "loader_shape", "loader_segments", "bearing_pad_radii",
-        "loader_contact", "elastic_zone_radii", "support_engagement",
-        "engagement_velocity_m_s", "validity", "rolling_loaders", "piston_ramp_periods", "bearings",
-        "cap_width_diameters")},
-    "grip_length_mm": "direct_tension",
-    "jaw_arc_deg": "brazilian",
-}
-#: [loading] keys of the laboratory tests (platens and grips), refused by three-point bending
-LAB_TEST_KEYS = ("end_zone_mm",)
+TEST_ONLY_KEYS: dict[str, str] = {k: name for name, cls in TESTS.items() for k in cls.own_keys}
 
 
 class LoadingConfig(_Section):
     """The test and its loaders."""
 
-    test: Literal["three_point_bending", "ucs", "brazilian", "direct_tension"] = Field(
+    test: Literal[tuple(TESTS)] = Field(
         description="'three_point_bending' (a beam on two supports, a piston at mid-span); 'ucs' (uniaxial "
         "compression of a cylinder or prism between two flat platens); 'brazilian' (a disc compressed across "
         "its diameter between two flat platens); 'direct_tension' (a prism or cylinder pulled by bonded grips "
@@ -398,9 +385,7 @@ class LoadingConfig(_Section):
         if foreign:
             raise ValueError(f"test = {self.test!r} has no {', '.join(foreign)} (keys of test = "
                              f"{TEST_ONLY_KEYS[foreign[0]]!r})")
-        if self.test == "three_point_bending" and self.end_zone_mm:
-            raise ValueError("test = 'three_point_bending' has no end_zone_mm: use loader_contact = 'elastic_zone' "
-                             "with elastic_zone_radii")
+        TESTS[self.test]().check_loading(self)
         return self
 
     @model_validator(mode="after")
@@ -526,13 +511,7 @@ class Scene(BaseModel):
         if self.specimen.shape not in shapes:
             raise ValueError(f"[loading] test = {self.loading.test!r} needs [specimen] shape = "
                              f"{' or '.join(repr(x) for x in shapes)}, got {self.specimen.shape!r}")
-        g = self.loading.grip_length_mm
-        if self.loading.test == "direct_tension" and g != "auto":
-            gauge = self.specimen.height_mm - 2.0 * g
-            if gauge < 4.0 * self.specimen.radius_max_mm:
-                raise ValueError(f"[loading] grip_length_mm = {g} leaves a gauge length of {gauge:.4g} mm of the "
-                                 f"{self.specimen.height_mm} mm height_mm: at least four largest radii "
-                                 f"({4 * self.specimen.radius_max_mm:.4g} mm) needed")
+        TESTS[self.loading.test]().check_specimen(self.loading, self.specimen)
         return self
 
     @model_validator(mode="after")

@@ -11,7 +11,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
     submod_attrs={
         "events": ["Event", "EventCatalogue", "EventDetector", "View", "detect_events", "magnitude"],
-        "analysis": ["AEAnalysis", "Results", "analyze_after_run"],
+        "analysis": ["AEAnalysis", "Results"],
         "replay": ["load_replay", "replay", "match_events", "events_frame"],
         "stats": ["b_value", "b_value_lsq", "completeness_magnitude", "ipz_width", "rupture_fit", "log10_magnitudes"],
         "tables": ["EnergyTable", "TableView"],

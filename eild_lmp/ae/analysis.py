@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from eild_lmp.errors import InputError, OutputExistsError
-from eild_lmp.run.rundir import RunDirectory
+from eild_lmp.rundir import RunDirectory
 from eild_lmp._io import write_csv, write_json
 from eild_lmp.ae import stats
 from eild_lmp.ae.events import detect_events, magnitude
@@ -176,11 +176,12 @@ class AEAnalysis:
         return {"lambda": self.lam, "clustered": self.cluster, "magnitude_log": self.log_base,
                 "rupture_min_breaks": self.rupture_breaks}
 
-    def save(self, suffix: str = "", force: bool = False, plots: bool = True) -> dict[str, Path]:
-        """Write ``ae_events{suffix}.csv``, ``ae_summary{suffix}.json`` and figures.
+    def save(self, suffix: str = "", force: bool = False) -> dict[str, Path]:
+        """Write ``ae_events{suffix}.csv`` and ``ae_summary{suffix}.json``.
 
         An earlier analysis made with other options is not replaced unless
-        ``force`` is set (use a ``suffix`` to keep both).
+        ``force`` is set (use a ``suffix`` to keep both). The figures are
+        :func:`eild_lmp.viz.plots.write_ae_figures`'s.
         """
         tag = f"_{suffix}" if suffix else ""
         paths = {"events": self.rd / f"ae_events{tag}.csv", "summary": self.rd / f"ae_summary{tag}.json"}
@@ -196,28 +197,4 @@ class AEAnalysis:
                 )
         write_csv(paths["events"], self.results.events)
         write_json(paths["summary"], self.results.summary)
-        if plots:
-            from eild_lmp.viz.plots import write_ae_figures
-
-            paths.update(write_ae_figures(self.rd.path, self.results.events, self.results.summary,
-                                          title=self.run_summary.get("scene", ""), suffix=suffix))
         return paths
-
-
-def analyze_after_run(run_dir) -> "AEAnalysis | None":
-    """The scene's automatic analysis of a completed run (``[ae] analyze``).
-
-    Uses the run's resolved scene (``lambda_analysis``, ``cluster``), writes
-    ``ae_events.csv``, ``ae_summary.json`` and, with ``[output] figures``, the
-    figures, and returns the analysis (None when the scene asks for none).
-    """
-    from eild_lmp.scene import load_scene
-
-    rd = RunDirectory(run_dir)
-    scene = load_scene(rd.scene)
-    if not (scene.ae.enabled and scene.ae.analyze):
-        return None
-    a = AEAnalysis(rd.path, lam=scene.ae.lambda_analysis, cluster=scene.ae.cluster,
-                   b_min_events=scene.ae.b_value_min_events).run()
-    a.save(force=True, plots=scene.output.figures)
-    return a

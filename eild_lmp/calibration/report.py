@@ -40,7 +40,7 @@ def _g(v, fmt="{:.4g}"):
 def write_report(cfg: CalibrationConfig, path: Path, out: Path, study, wall_s: float) -> dict:
     from eild_lmp._io import write_csv, write_text
     from eild_lmp.calibration.evaluate import case_scenes
-    from eild_lmp.run.rundir import write_scene
+    from eild_lmp.rundir import write_scene
 
     names = list(cfg.parameters)
     targets = [f"{t.test}.{t.key}" for t in cfg.target]

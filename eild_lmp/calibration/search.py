@@ -31,7 +31,7 @@ from eild_lmp.calibration.evaluate import case_scenes, converged, loss, measured
 from eild_lmp.calibration.report import read_trials, write_report
 from eild_lmp.errors import InputError, OutputExistsError
 from eild_lmp.batch import deal, run_case, split_world
-from eild_lmp.run.rundir import ended_summary
+from eild_lmp.rundir import ended_summary
 
 logger = logging.getLogger(__name__)
 

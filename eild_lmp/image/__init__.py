@@ -10,7 +10,7 @@ __getattr__, __dir__, __all__ = _lazy.attach(
     submod_attrs={
         "grains": ["read_image", "read_labels", "segment_grains", "grain_geometry", "grains_frame"],
         "edges": ["edge_lengths"],
-        "pipeline": ["EildParameters", "run_eild", "analyse"],
+        "pipeline": ["EildParameters", "EildRun", "run_eild", "analyse"],
         "weibull": ["WeibullFit", "fit_weibull", "weibull_shape_mle"],
     },
 )

@@ -8,6 +8,10 @@
                    edge_lengths_um (for ``sampling = "empirical"`` in a scene)
 ``overlay.png``    grains outlined, interacting perimeter coloured (the paper's figure 1b)
 ``histogram.png``  edge lengths with the fitted density (the paper's figure 2)
+
+:func:`run_eild` writes the three data files and returns an :class:`EildRun`; the two figures
+are drawn from it by :func:`eild_lmp.viz.eild.write_eild_figures` (figures are a later room than
+the measurement).
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from __future__ import annotations
 import logging
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -24,6 +29,9 @@ from eild_lmp._io import claim_output_dir, write_csv, write_json
 from eild_lmp.image.edges import edge_lengths
 from eild_lmp.image.grains import grain_geometry, grains_frame, read_image, read_labels, segment_grains
 from eild_lmp.image.weibull import fit_weibull
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 logger = logging.getLogger(__name__)
 
@@ -118,8 +126,21 @@ def check_image_size(path: str | Path, limit_mb: float | None = None) -> tuple[f
     return mb, s
 
 
-def run_eild(path: str | Path, out: str | Path, params: EildParameters, force: bool = False) -> dict:
-    """Run the pipeline on an image file and write the outputs (see the module docstring)."""
+@dataclass(frozen=True)
+class EildRun:
+    """What :func:`run_eild` measured and wrote, with what its figures are drawn from."""
+
+    out: Path                 #: the output directory
+    summary: dict             #: what eild.json holds
+    image: np.ndarray         #: the image the grains were outlined on (labels > 0 for a label input)
+    grains: list              #: the grains (:func:`eild_lmp.image.grains.grain_geometry`)
+    edges: "pd.DataFrame"     #: the edges, as in edges.csv
+    fit: object               #: the Weibull fit (:class:`eild_lmp.image.weibull.WeibullFit`)
+    params: EildParameters
+
+
+def run_eild(path: str | Path, out: str | Path, params: EildParameters, force: bool = False) -> EildRun:
+    """Run the pipeline on an image file and write its data files (see the module docstring)."""
     rd = claim_output_dir(out, force, ("eild.json",), "an EILD output directory")  # before any work
     check_image_size(path)
     data = read_labels(path) if params.labels_input else read_image(path)
@@ -142,12 +163,8 @@ def run_eild(path: str | Path, out: str | Path, params: EildParameters, force: b
         "edge_lengths_um": edges["length_um"].round(6).tolist(),
     }
     write_json(rd / "eild.json", result)
-    from eild_lmp.viz import plots
-
     img = data if not params.labels_input else (labels > 0).astype(float)
-    plots.save(overlay_figure(img, grains, params.s, params.pixel_size_um), rd / "overlay.png", dpi=110)
-    plots.save(histogram_figure(edges["length_um"].to_numpy(), fit), rd / "histogram.png")
-    return result
+    return EildRun(Path(rd), result, img, grains, edges, fit, params)
 
 
 def interacting_points(grains, s: float) -> list[np.ndarray]:
@@ -163,35 +180,3 @@ def interacting_points(grains, s: float) -> list[np.ndarray]:
             hot[i] |= trees[j].query(grains[i].perimeter)[0] < s * d[i]
             hot[j] |= trees[i].query(grains[j].perimeter)[0] < s * d[j]
     return hot
-
-
-def overlay_figure(image: np.ndarray, grains, s: float, pixel_size_um: float):
-    """Grains outlined (white), interacting perimeter points (orange), centroids (cyan)."""
-    from eild_lmp.viz.plots import subplots
-
-    h, w = image.shape
-    fig, ax = subplots(figsize=(8, 8 * h / max(w, 1)))
-    ax.imshow(image, cmap="gray", interpolation="nearest")
-    for g, m in zip(grains, interacting_points(grains, s)):
-        p = g.perimeter / pixel_size_um
-        ax.plot(np.append(p[:, 0], p[0, 0]), np.append(p[:, 1], p[0, 1]), color="w", lw=0.4)
-        ax.scatter(p[m, 0], p[m, 1], s=1.5, color="tab:orange", linewidths=0)
-    c = np.array([g.centroid for g in grains]) / pixel_size_um
-    ax.scatter(c[:, 0], c[:, 1], s=4, color="tab:cyan")
-    ax.set_title(f"{len(grains)} grains; interacting perimeter (s = {s}) in orange")
-    ax.set_axis_off()
-    return fig
-
-
-def histogram_figure(lengths: np.ndarray, fit):
-    """Edge-length histogram (density) with the fitted Weibull density."""
-    from eild_lmp.viz.plots import subplots
-
-    fig, ax = subplots(figsize=(6, 4))
-    ax.hist(lengths, bins="auto", density=True, color="0.75", edgecolor="0.4", label=f"{len(lengths)} edges")
-    x = np.linspace(0, lengths.max() * 1.05, 300)[1:]
-    ax.plot(x, fit.pdf(x), "r-", label=f"Weibull shape {fit.shape:.3g}, scale {fit.scale:.3g} um")
-    ax.set_xlabel("edge-interaction length [um]")
-    ax.set_ylabel("density")
-    ax.legend(fontsize=8)
-    return fig

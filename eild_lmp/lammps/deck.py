@@ -35,7 +35,7 @@ import numpy as np
 from eild_lmp import __version__
 from eild_lmp._io import write_rows
 from eild_lmp.laws import HUGE
-from eild_lmp.model.plan import RunPlan, elastic_zone_bonds
+from eild_lmp.plan import RunPlan, elastic_zone_bonds
 from eild_lmp.model.packing import spatial_order
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen
@@ -106,7 +106,7 @@ def write_bond_coeffs(path: Path, specimen: Specimen, plan: RunPlan) -> None:
     """Write one ``bond_coeff`` per bond for the chosen bond law.
 
     The bonds of an elastic zone near the loaders get strengths no force reaches
-    (:func:`eild_lmp.model.plan.elastic_zone_bonds`); ``bonds.csv`` keeps their true ones.
+    (:func:`eild_lmp.plan.elastic_zone_bonds`); ``bonds.csv`` keeps their true ones.
     """
     b = specimen.bonds
     fn_max, fs_max = b.fn_max, b.fs_max

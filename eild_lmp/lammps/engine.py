@@ -36,7 +36,7 @@ from eild_lmp.lammps.paths import LammpsNames
 from eild_lmp.lammps.probe import BondProbe
 from eild_lmp.lammps.reporter import Breaks, Reporter, overrides
 from eild_lmp.laws import BondStates
-from eild_lmp.model.plan import RunPlan
+from eild_lmp.plan import RunPlan
 from eild_lmp.model.specimen import Specimen
 
 # what a break trigger calls: (context, step)

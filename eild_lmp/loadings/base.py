@@ -7,9 +7,9 @@ and the lines of the one-screen summary. Nothing else in the package branches on
 test's name. The classes write LAMMPS input as text and read tables with numpy and
 pandas; they never import LAMMPS.
 
-To add a test: one module with a subclass of :class:`LoadingTest`, one entry in
-:data:`eild_lmp.loadings.TESTS`, its name and accepted shapes in
-:data:`eild_lmp.scene.TEST_SHAPES`.
+To add a test: one module with a subclass of :class:`LoadingTest` (its name, the specimen
+shapes it loads, its own ``[loading]`` keys) and one entry in :data:`eild_lmp.loadings.TESTS`;
+the scene accepts it from there.
 
 Every test loads along z: something (a piston, a platen, a grip) moves at
 ``[loading] piston_velocity_m_s`` from step 0 while the other side is held, and the
@@ -145,9 +145,16 @@ class LoadingTest:
     study_report : str
         What a shape study of this test reports: ``"claims"`` (the paper's claims on strength
         and AE) or ``"macros"`` (the macro-properties per shape).
+    specimen_shapes : tuple of str
+        The ``[specimen] shape``s the test can load.
+    own_keys : tuple of str
+        ``[loading]`` keys of this test only: the other tests refuse them when set away from
+        their defaults.
     """
 
     name = ""
+    specimen_shapes: tuple[str, ...] = ()
+    own_keys: tuple[str, ...] = ()
     scaled_lengths: tuple[str, ...] = ("end_zone_mm",)
     study_report = "macros"
     load_columns: tuple[str, ...] = ()
@@ -155,6 +162,13 @@ class LoadingTest:
     curves: tuple[tuple[str, str, str], ...] = ()
     axis_labels: tuple[str, str] = ("", "")
     marks: tuple[tuple[str, str], ...] = ()
+
+    # ---- scene
+    def check_loading(self, loading) -> None:
+        """Refuse ``[loading]`` settings this test cannot run (ValueError), beyond each key's bounds."""
+
+    def check_specimen(self, loading, specimen) -> None:
+        """Refuse a ``[specimen]`` this test's loaders cannot hold (ValueError), beyond its shape."""
 
     # ---- plan
     def geometry(self, scene, specimen):

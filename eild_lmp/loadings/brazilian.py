@@ -48,6 +48,8 @@ class Brazilian(LoadingTest):
     """``[loading] test = "brazilian"``."""
 
     name = "brazilian"
+    specimen_shapes = ("disc",)
+    own_keys = ("jaw_arc_deg",)
     load_columns = ("displacement_mm", "load_N", "tensile_stress_MPa", "reaction_N", "broken_tensile", "broken_shear")
     curves = (("displacement_mm", "tensile_stress_MPa", "2P / (pi D t)"),)
     axis_labels = ("platen displacement [mm]", "indirect tensile stress [MPa]")

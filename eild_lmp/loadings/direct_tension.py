@@ -60,6 +60,8 @@ class DirectTension(LoadingTest):
     """``[loading] test = "direct_tension"``."""
 
     name = "direct_tension"
+    specimen_shapes = ("box", "cylinder")
+    own_keys = ("grip_length_mm",)
     scaled_lengths = ("grip_length_mm", "end_zone_mm")
     load_columns = ("axial_strain", "tensile_stress_MPa", "load_N", "displacement_mm", "reaction_N",
                     "broken_tensile", "broken_shear")
@@ -76,6 +78,15 @@ class DirectTension(LoadingTest):
                     "from the end zone's edge), valid (>= 80 %), reasons",
         "gauge_length_mm, grip_length_mm, area_mm2": "the length between the grips, the grips', the cross-section",
     }
+
+    def check_specimen(self, loading, specimen) -> None:
+        g = loading.grip_length_mm
+        if g != "auto":
+            gauge = specimen.height_mm - 2.0 * g
+            if gauge < 4.0 * specimen.radius_max_mm:
+                raise ValueError(f"[loading] grip_length_mm = {g} leaves a gauge length of {gauge:.4g} mm of the "
+                                 f"{specimen.height_mm} mm height_mm: at least four largest radii "
+                                 f"({4 * specimen.radius_max_mm:.4g} mm) needed")
 
     def geometry(self, scene, specimen) -> Grips:
         x, rc = specimen.packing.positions, specimen.contact_radii

@@ -36,6 +36,10 @@ class ThreePointBending(LoadingTest):
     """``[loading] test = "three_point_bending"``."""
 
     name = "three_point_bending"
+    specimen_shapes = ("box",)
+    own_keys = ("loader_radius_mm", "support_inset_radii", "loader_shape", "loader_segments", "bearing_pad_radii",
+                "loader_contact", "elastic_zone_radii", "support_engagement", "engagement_velocity_m_s",
+                "validity", "rolling_loaders", "piston_ramp_periods", "bearings", "cap_width_diameters")
     scaled_lengths = ("loader_radius_mm",)
     study_report = "claims"
     load_columns = ("deflection_mm", "load_N", "broken_tensile", "broken_shear", "reaction1_N", "reaction2_N")
@@ -51,6 +55,12 @@ class ThreePointBending(LoadingTest):
                     "reasons (eild_lmp.loadings.flexural_validity; thresholds under [loading.validity])",
         "span_mm, height_mm, depth_mm": "span S and the beam's height H and thickness B [mm]",
     }
+
+    def check_loading(self, loading) -> None:
+        # the laboratory tests' end zone has the elastic zone as its counterpart here
+        if loading.end_zone_mm:
+            raise ValueError("test = 'three_point_bending' has no end_zone_mm: use loader_contact = 'elastic_zone' "
+                             "with elastic_zone_radii")
 
     def geometry(self, scene, specimen) -> Geometry:
         load = scene.loading

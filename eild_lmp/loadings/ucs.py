@@ -96,6 +96,7 @@ class Ucs(LoadingTest):
     """``[loading] test = "ucs"``."""
 
     name = "ucs"
+    specimen_shapes = ("cylinder", "box")
     load_columns = ("axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa", "axial_strain_platen",
                     "load_N", "displacement_mm", "reaction_N", "broken_tensile", "broken_shear")
     curves = (("axial_strain", "axial_stress_MPa", "axial"), ("lateral_strain", "axial_stress_MPa", "lateral"),

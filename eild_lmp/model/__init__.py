@@ -1,4 +1,5 @@
-"""The model: packing, bonds, heterogeneity, specimen and run plan (pure numpy, SI units).
+"""The model: packing, bonds, heterogeneity and specimen (pure numpy, SI units; the run plan that
+joins a specimen to its loading test and bond law is :mod:`eild_lmp.plan`).
 
 Nothing here imports LAMMPS: a specimen can be built, inspected and written
 without a simulation engine.
@@ -17,7 +18,6 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         "shapes": ["Cylinder", "cut"],
         "resources": ["ResourceEstimate", "estimate_resources", "check_resources"],
         "specimen": ["Specimen", "build_specimen"],
-        "plan": ["RunPlan", "make_plan", "elastic_zone_bonds", "temporal_window"],
         "timestep": ["critical_timestep"],
     },
 )

@@ -17,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from eild_lmp.errors import InputError
-from eild_lmp.run.rundir import RunDirectory
+from eild_lmp.rundir import RunDirectory
 
 
 @dataclass

@@ -24,7 +24,7 @@ from eild_lmp.lammps.deck import TRAJ_COLUMNS, DeckFiles, final_frame_command, w
 from eild_lmp.lammps.checkpoint import Checkpoint, read_checkpoint, restore_reporters
 from eild_lmp.lammps.engine import Engine
 from eild_lmp.errors import InputError, RunFailedError, RunInterruptedError
-from eild_lmp.model.plan import RunPlan, elastic_zone_bonds, make_plan
+from eild_lmp.plan import RunPlan, elastic_zone_bonds, make_plan
 from eild_lmp.ae.live.online import OnlineAE
 from eild_lmp.ae.live.online_plugin import PluginOnlineAE
 from eild_lmp.ae.live.recorder import AERecorder
@@ -36,7 +36,7 @@ from eild_lmp.lammps.reporters import (
     StopRule,
     break_state_reporter,
 )
-from eild_lmp.run.rundir import RunDirectory, clear_for_writing, prepare_output, run_status, write_scene
+from eild_lmp.rundir import RunDirectory, clear_for_writing, prepare_output, run_status, write_scene
 from eild_lmp._io import lock_output_dir, release_output_dir, write_csv, write_json, write_text
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen, build_specimen

@@ -12,7 +12,7 @@ from pathlib import Path
 
 from eild_lmp.errors import InputError
 from eild_lmp.run.results import RunResults, load_run
-from eild_lmp.run.rundir import run_status
+from eild_lmp.rundir import run_status
 
 
 @dataclass

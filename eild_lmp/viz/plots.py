@@ -139,7 +139,7 @@ def write_figures(run_dir) -> list[Path]:
     """
     import json
 
-    from eild_lmp.run.rundir import RunDirectory
+    from eild_lmp.rundir import RunDirectory
 
     rd = RunDirectory(run_dir)
     run_summary = rd.read_summary()  # refuses a directory that is not a finished run

@@ -17,7 +17,7 @@ def both(tmp_path_factory):
     from eild_lmp.ae.live.online import OnlineAE
     from eild_lmp.ae.live.online_plugin import PluginOnlineAE
     from eild_lmp.lammps.engine import Engine
-    from eild_lmp.model.plan import make_plan
+    from eild_lmp.plan import make_plan
     from eild_lmp.lammps.reporters import StopRule
     from eild_lmp.run.runner import write_deck_dir
     from eild_lmp.scene import load_scene

@@ -31,7 +31,7 @@ def test_elastic_zone_bonds_never_break_and_their_would_be_breaks_are_counted(tm
     s = json.loads((out / "summary.json").read_text())
     z = s["elastic_zone"]
     assert z["n_bonds"] > 10 and z["radius_mm"] == pytest.approx(3 * s["plan"]["geometry"]["loader_radius"] * 1e3)
-    from eild_lmp.model.plan import make_plan, elastic_zone_bonds
+    from eild_lmp.plan import make_plan, elastic_zone_bonds
     from eild_lmp.scene import load_scene
     from eild_lmp.model.specimen import build_specimen
 

@@ -34,7 +34,7 @@ def run(view, **kw):
 
 def test_window_length_is_yade_formula():
     """floor(lambda (R1 + R2) / (vp dt)), as Yade's: the library's, not this file's constant."""
-    from eild_lmp.model.plan import temporal_window
+    from eild_lmp.plan import temporal_window
 
     assert temporal_window(LAM, RSUM, VP, DT) == TW == 30
     assert temporal_window(LAM, RSUM * (1 - 1e-9), VP, DT) == 29    # floored, not rounded

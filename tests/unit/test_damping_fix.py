@@ -4,7 +4,7 @@ import pytest
 
 from eild_lmp.errors import InputError
 from eild_lmp.lammps.deck import damping_fix
-from eild_lmp.model.plan import make_plan
+from eild_lmp.plan import make_plan
 from eild_lmp.model.specimen import build_specimen
 from eild_lmp.scene import scene_from_dict
 

@@ -4,7 +4,7 @@ import numpy as np
 
 from eild_lmp.lammps.deck import write_data_file
 from eild_lmp.model.packing import read_packing_file, spatial_order
-from eild_lmp.model.plan import make_plan
+from eild_lmp.plan import make_plan
 from eild_lmp.model.specimen import build_specimen
 from eild_lmp.scene import load_scene
 

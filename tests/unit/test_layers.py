@@ -1,8 +1,8 @@
-"""What may import what, at module level (docs/architecture.md): the data flows one way.
+"""What may import what (docs/architecture.md): the data flows one way, and imports follow it.
 
-Imports inside functions are how a room reaches a later one only when asked (a bond law
-names its reporter, the CLI loads what a command needs); they are not counted here. The
-subprocess test in test_runner_pure.py checks the same for what actually gets loaded.
+Every import counts, those inside functions included: a function-local import is still a room
+reaching another, and one against the flow is how the cycles of the past came in. The subprocess
+test in test_runner_pure.py checks what actually gets loaded.
 """
 
 import ast
@@ -12,22 +12,34 @@ import pytest
 
 PKG = Path(__file__).resolve().parents[2] / "eild_lmp"
 
-#: room -> rooms it must not import at module level
-FORBIDDEN = {
-    "scene": {"model", "laws", "lammps", "run", "ae", "study", "viz", "image", "cli"},
-    "examples": {"model", "laws", "lammps", "run", "ae", "study", "viz", "image", "cli"},
-    "model": {"lammps", "run", "ae", "study", "viz", "image", "cli"},
-    "laws": {"lammps", "run", "ae", "study", "viz", "image", "cli"},
-    "image": {"lammps", "run", "ae", "study", "cli"},
-    "ae": {"lammps", "study", "cli"},  # ae.live is the exception, below
-    "lammps": {"run", "study", "viz", "image", "cli"},
-    "run": {"study", "cli"},
-    "viz": {"lammps", "study", "cli"},
-    "batch": {"study", "calibration", "cli"},
-    "study": {"cli"},
-    "labtests": {"lammps", "run", "study", "viz", "cli"},
-    "loadings": {"lammps", "run", "ae", "study", "viz", "image", "cli"},
+#: each room's place in the flow (scene -> specimen -> plan -> deck -> run -> run directory ->
+#: analysis -> report); a room imports only rooms of a lower rank. Rooms of one rank do not
+#: import each other.
+RANKS = {
+    # foundations every room may use
+    "errors": 0, "": 1,            # "": the package itself (its other names are loaded lazily, by name)
+    "_io": 1, "_arrays": 1, "_plugin_sources": 1,
+    # pure definitions: bond laws, rock-mechanics formulas, the shipped scene files
+    "laws": 2, "labtests": 2, "examples": 2,
+    "loadings": 3,                  # one class per loading test (it declares its shapes and keys)
+    "scene": 4,                     # the typed scene (accepts the registered bond laws and tests)
+    "scene_doc": 5,                 # docs/scene.md from the scene and the tests' keys
+    "model": 5,                     # packing, bonds, heterogeneity, specimen
+    "image": 6,                     # EILD (its memory guard is the model's)
+    "plan": 6,                      # joins scene, specimen, bond law and loading test
+    "rundir": 6,                    # the run directory's contract: what writers and readers share
+    "ae": 7,                        # event detection and statistics, the analysis of a run directory
+    "lammps": 7,                    # deck, engine, reporters (the only LAMMPS users, with ae.live)
+    "ae.live": 8,                   # AE reporters inside a run
+    "run": 9,                       # the runner: scene -> run directory; reading runs back
+    "viz": 10,                      # figures and exports of runs and specimens
+    "api": 11,                      # run_scene: a run, then its analysis and figures
+    "batch": 12,                    # cases on rank groups, for studies and calibrations
+    "study": 13, "calibration": 13,
+    "cli": 14, "__main__": 15,
 }
+#: imports against the ranks that remain, each with its reason (none today)
+ALLOWED: dict[tuple[str, str], str] = {}
 #: the only rooms that may import lammps or mpi4py at module level
 ENGINE_ROOMS = {"lammps", "ae.live"}
 
@@ -54,19 +66,6 @@ def _modules():
         yield ".".join(rel.parts).removesuffix(".__init__"), p
 
 
-@pytest.mark.parametrize("module,path", list(_modules()), ids=[m for m, _ in _modules()])
-def test_module_level_imports_follow_the_layers(module, path):
-    room = _room(module)
-    forbidden = set() if room == "ae.live" else FORBIDDEN.get(room, set())
-    bad = []
-    for imp in _top_level_imports(path):
-        if imp.split(".")[0] in ("lammps", "mpi4py") and room not in ENGINE_ROOMS:
-            bad.append(imp)
-        if imp.startswith("eild_lmp.") and _room(imp) != room and _room(imp).split(".")[0] in forbidden:
-            bad.append(imp)
-    assert not bad, f"{module} ({room}) imports {bad} at module level"
-
-
 def _all_imports(module: str, path: Path):
     """Modules of the package that ``module`` imports anywhere (in functions too), as module names."""
     tree = ast.parse(path.read_text())
@@ -84,6 +83,33 @@ def _all_imports(module: str, path: Path):
                 yield base
         elif isinstance(node, ast.Import):
             yield from (a.name for a in node.names)
+
+
+def test_every_room_has_a_rank():
+    rooms = {_room(m) for m, _ in _modules()}
+    assert rooms <= set(RANKS), f"rooms without a place in the flow: {sorted(rooms - set(RANKS))}"
+
+
+@pytest.mark.parametrize("module,path", list(_modules()), ids=[m for m, _ in _modules()])
+def test_imports_follow_the_flow_function_local_ones_included(module, path):
+    room = _room(module)
+    mods = dict(_modules())
+    bad = []
+    for name in set(_all_imports(module, path)):
+        if name.split(".")[0] in ("lammps", "mpi4py") and room not in ENGINE_ROOMS and name in _top_level_imports_set(path):
+            bad.append(f"{name} (LAMMPS at module level)")
+        if name not in mods or name == "eild_lmp":
+            continue
+        other = _room(name)
+        if other == room or (room, other) in ALLOWED:
+            continue
+        if RANKS.get(other, 99) >= RANKS.get(room, -1):
+            bad.append(f"{name} ({other}, rank {RANKS.get(other)})")
+    assert not bad, f"{module} ({room}, rank {RANKS.get(room)}) imports against the flow: {sorted(bad)}"
+
+
+def _top_level_imports_set(path: Path) -> set[str]:
+    return set(_top_level_imports(path))
 
 
 def test_the_import_graph_has_no_cycles_function_local_imports_included():

@@ -70,6 +70,16 @@ def test_keys_of_another_test_are_refused():
     assert "has no grip_length_mm" in _error(data)
 
 
+def test_each_test_checks_what_its_keys_cannot_check_alone():
+    """The test's own class refuses what needs the specimen too (direct tension's gauge length)."""
+    data = _dict("direct_tension_prism.toml")
+    data["loading"]["grip_length_mm"] = data["specimen"]["height_mm"] / 2 - 1.0
+    msg = _error(data)
+    assert "leaves a gauge length" in msg and "grip_length_mm" in msg
+    data["loading"]["grip_length_mm"] = "auto"
+    scene_from_dict(data)    # the default grips leave a gauge length
+
+
 def test_a_lab_scene_survives_updates():
     # a study dumps and validates again: every key is then given, none away from its default
     s = load_scene(INPUTS / "direct_tension_prism.toml")

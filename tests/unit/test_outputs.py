@@ -115,7 +115,7 @@ def test_a_path_lammps_would_misread_gets_a_plain_name_for_the_same_file(tmp_pat
 def test_a_run_that_has_not_ended_or_a_torn_summary_is_named_not_read(tmp_path):
     """`eild-lmp ae`, `plot` and `load_run` read a run through read_summary: a killed run is named as one."""
     from eild_lmp.errors import InputError
-    from eild_lmp.run.rundir import RunDirectory, run_status
+    from eild_lmp.rundir import RunDirectory, run_status
 
     rd = RunDirectory(tmp_path / "r")
     rd.path.mkdir()

@@ -3,7 +3,7 @@
 import pytest
 
 from eild_lmp.errors import InputError
-from eild_lmp.model.plan import MAX_RUN_STEPS, make_plan
+from eild_lmp.plan import MAX_RUN_STEPS, make_plan
 from eild_lmp.model.specimen import build_specimen
 from eild_lmp.scene import scene_from_dict
 

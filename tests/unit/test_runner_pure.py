@@ -15,7 +15,7 @@ from eild_lmp.run.summary import break_modes
 
 
 def test_the_plan_follows_the_scene(small_scene):
-    from eild_lmp.model.plan import make_plan
+    from eild_lmp.plan import make_plan
     from eild_lmp.model.specimen import build_specimen
 
     sp = build_specimen(small_scene)
@@ -127,7 +127,7 @@ def test_pairs_are_found_in_either_order_and_strangers_are_not():
 
 def test_the_model_and_the_analysis_load_without_lammps_or_mpi():
     code = ("import sys\n"
-            "import eild_lmp.model.specimen, eild_lmp.model.plan, eild_lmp.laws, eild_lmp.image\n"
+            "import eild_lmp.model.specimen, eild_lmp.plan, eild_lmp.laws, eild_lmp.image\n"
             "import eild_lmp.ae.events, eild_lmp.ae.stats, eild_lmp.ae.analysis, eild_lmp.run.summary\n"
             "import eild_lmp.loadings.flexural_validity, eild_lmp.study.claims, eild_lmp.study.metrics\n"
             "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('lammps', 'mpi4py'))\n"
@@ -138,7 +138,7 @@ def test_the_model_and_the_analysis_load_without_lammps_or_mpi():
 def test_a_resume_must_continue_the_checkpointed_run(small_scene, tmp_path):
     from eild_lmp._plugin_sources import fingerprint
     from eild_lmp.lammps.checkpoint import Checkpoint
-    from eild_lmp.run.rundir import RunDirectory
+    from eild_lmp.rundir import RunDirectory
     from eild_lmp.run.runner import check_resumable
 
     rd = RunDirectory(tmp_path)

@@ -116,7 +116,7 @@ def test_not_toml(tmp_path):
 
 
 def test_resolved_scene_round_trips(small_scene, tmp_path):
-    from eild_lmp.run.rundir import write_scene
+    from eild_lmp.rundir import write_scene
 
     p = tmp_path / "scene.toml"
     write_scene(p, small_scene)

@@ -9,9 +9,13 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from eild_lmp.run.results import RunResults, load_run
 from eild_lmp.scene import Scene, load_scene
+
+if TYPE_CHECKING:
+    from eild_lmp.ae.analysis import AEAnalysis
 
 
 def run_scene(scene: Scene | str | Path, out: str | Path, *, force: bool = False, progress: bool | None = None,
@@ -64,19 +68,42 @@ def conclude_run(run_dir: str | Path):
     """What follows a completed run, as its scene asks (call on one rank).
 
     ``record.png`` with ``[output] figures``; the AE analysis with ``[ae]
-    analyze`` (:func:`eild_lmp.ae.analysis.analyze_after_run`, whose figures
-    follow ``[output] figures`` too).
+    analyze`` (:func:`analyze_after_run`, whose figures follow ``[output]
+    figures`` too).
 
     Returns
     -------
     AEAnalysis or None
         The AE analysis, None when the scene asks for none.
     """
-    from eild_lmp.ae.analysis import analyze_after_run
-    from eild_lmp.run.rundir import RunDirectory
+    from eild_lmp.rundir import RunDirectory
 
     if load_scene(RunDirectory(run_dir).scene).output.figures:
         from eild_lmp.viz.plots import write_record
 
         write_record(run_dir)
     return analyze_after_run(run_dir)
+
+
+def analyze_after_run(run_dir) -> "AEAnalysis | None":
+    """The scene's automatic AE analysis of a completed run (``[ae] analyze``; call on one rank).
+
+    Uses the run's resolved scene (``lambda_analysis``, ``cluster``), writes
+    ``ae_events.csv``, ``ae_summary.json`` and, with ``[output] figures``, the
+    AE figures, and returns the analysis (None when the scene asks for none).
+    """
+    from eild_lmp.ae.analysis import AEAnalysis
+    from eild_lmp.rundir import RunDirectory
+
+    rd = RunDirectory(run_dir)
+    scene = load_scene(rd.scene)
+    if not (scene.ae.enabled and scene.ae.analyze):
+        return None
+    a = AEAnalysis(rd.path, lam=scene.ae.lambda_analysis, cluster=scene.ae.cluster,
+                   b_min_events=scene.ae.b_value_min_events).run()
+    a.save(force=True)
+    if scene.output.figures:
+        from eild_lmp.viz.plots import write_ae_figures
+
+        write_ae_figures(rd.path, a.results.events, a.results.summary, title=a.run_summary.get("scene", ""))
+    return a
