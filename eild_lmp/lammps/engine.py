@@ -32,6 +32,7 @@ from eild_lmp.lammps import runtime as rt
 from eild_lmp.lammps.atoms import AtomLookup, TagSort
 from eild_lmp.lammps.breaks import BreakReader
 from eild_lmp.lammps.checkpoint import write_checkpoint
+from eild_lmp.lammps.deck import CHECKPOINT_GRAIN
 from eild_lmp.lammps.paths import LammpsNames
 from eild_lmp.lammps.probe import BondProbe
 from eild_lmp.lammps.reporter import Breaks, Reporter, overrides
@@ -81,6 +82,12 @@ class Engine:
         self.abort_reason: str | None = None
         #: (signal, step) when SIGINT or SIGTERM stopped the run (lammps.runtime.interrupt_handlers)
         self.interrupted: tuple[int, int] | None = None
+        #: the step an interrupted run stops at: the signal's own step, or with checkpoints the
+        #: next multiple of the checkpoint grain, so that a last checkpoint can be written there
+        self._halt_at: int | None = None
+        self._checkpointing = False
+        #: the step of the checkpoint written when the run was interrupted, or None
+        self.final_checkpoint: int | None = None
         self.stop_reason: str | None = None
         #: plain names of the paths this instance reads and writes (see :meth:`name`)
         self.names = LammpsNames()
@@ -237,11 +244,17 @@ class Engine:
             if self.size > 1:  # a signal may reach one rank only: every rank must stop at the same step
                 sig = self.comm.allreduce(sig, op=rt.mpi().MAX)
             if sig and self.interrupted is None:
+                self.interrupted = (int(sig), int(step))
+                # with checkpoints, run on to the checkpoint grain (where neighbour lists are built
+                # anyway) and write one there: a resume then repeats the uninterrupted run exactly
+                self._halt_at = -(-int(step) // CHECKPOINT_GRAIN) * CHECKPOINT_GRAIN if self._checkpointing else int(step)
+            if self._halt_at is not None and step >= self._halt_at and self.abort_reason is None:
                 import signal
 
-                self.interrupted = (int(sig), int(step))
-                self.request_abort(f"interrupted by {signal.Signals(sig).name} at step {step}")
-                return
+                sig, at = self.interrupted
+                self.request_abort(f"interrupted by {signal.Signals(sig).name} at step {at}")
+                if step == at or not self._checkpointing:
+                    return
             self._dispatch(int(step))
         except BaseException as err:  # a ctypes callback cannot raise: stop the run instead
             self._error = err
@@ -325,6 +338,10 @@ class Engine:
         import gc
 
         self._install()
+        # the hook and the halt check must both fall on the grain's steps; else stop at the signal
+        self._checkpointing = (bool(checkpoint_every) and checkpoint_dir is not None
+                               and CHECKPOINT_GRAIN % getattr(self, "_hook_every", CHECKPOINT_GRAIN + 1) == 0
+                               and CHECKPOINT_GRAIN % self.plan.record_every == 0)
         for r in self.reporters:
             r.start(self)
         # the specimen's arrays and tables are long-lived: keep the collector from re-scanning
@@ -341,6 +358,10 @@ class Engine:
             if now < nxt or now >= target or self.stop_reason or self.abort_reason:
                 break
             write_checkpoint(self, checkpoint_dir, checkpoint_meta)
+        now = self.current_step()
+        if self.interrupted and self._checkpointing and now % CHECKPOINT_GRAIN == 0 and now > start:
+            write_checkpoint(self, checkpoint_dir, checkpoint_meta)    # the interrupted run's last
+            self.final_checkpoint = now
         t_load = time.perf_counter() - t0
         stop_step = self.current_step()
         if self.abort_reason is not None:

@@ -533,12 +533,21 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
             summary["resumed_from_step"] = resume.step
         if eng.interrupted:
             summary["interrupted"] = {"signal": eng.interrupted[0], "step": eng.interrupted[1],
-                                      "checkpoint": "the last periodic one" if checkpoint_every else None}
+                                      "checkpoint_step": eng.final_checkpoint}
         write_json(rd.summary, summary)
     summary = comm.bcast(summary, root=0)
     if status == "interrupted":
-        more = (" (resume from the last checkpoint with eild-lmp resume)" if checkpoint_every else "")
+        at = f" (step {eng.final_checkpoint}: it ran on to the checkpoint grain)" if eng.final_checkpoint else ""
+        more = (f" (resume from the last checkpoint{at} with eild-lmp resume)" if checkpoint_every else "")
         raise RunInterruptedError(f"{failure}: partial outputs kept in {rd.path}{more}", eng.interrupted[0])
+    if eng.interrupted and status == "completed":
+        # the signal came in the post-peak steps, which end on their own: the run is complete, and the
+        # command (a study's next case) still stops
+        import signal
+
+        raise RunInterruptedError(f"interrupted by {signal.Signals(eng.interrupted[0]).name} at step "
+                                  f"{eng.interrupted[1]}, after the loading had ended: the run completed "
+                                  f"({rd.path})", eng.interrupted[0])
     if status == "failed":
         raise RunFailedError(f"{failure} (partial outputs kept in {rd.path})")
     return summary
