@@ -141,11 +141,15 @@ def write_text(path: Path, text: str) -> None:
 
 #: the file by which a process holds an output directory while it writes it
 LOCK_NAME = ".eild-lmp.lock"
+#: room a run sets aside at its start, so that a disk that fills during the run still lets
+#: summary.json say "failed" (:func:`reserve_space`)
+RESERVE_NAME = ".eild-lmp.reserve"
+RESERVE_BYTES = 1 << 20    # a failed summary is a few kB; a file system's block, a few kB more
 _CREATED: set[Path] = set()    # directories this process made when it took them
 
 
 def _contents(path: Path) -> list[Path]:
-    return [p for p in path.iterdir() if p.name != LOCK_NAME]
+    return [p for p in path.iterdir() if p.name not in (LOCK_NAME, RESERVE_NAME)]
 
 
 def _holder_alive(info: dict) -> bool:
@@ -213,6 +217,7 @@ def release_output_dir(path: str | os.PathLike) -> None:
     lock = path / LOCK_NAME
     try:
         if json.loads(lock.read_text()).get("pid") == os.getpid():
+            (path / RESERVE_NAME).unlink(missing_ok=True)
             lock.unlink()
     except (OSError, ValueError):
         pass
@@ -222,6 +227,36 @@ def release_output_dir(path: str | os.PathLike) -> None:
             path.rmdir()    # only if empty
         except OSError:
             pass
+
+
+def reserve_space(path: str | os.PathLike) -> None:
+    """Set aside :data:`RESERVE_BYTES` in an output directory for a run's last words.
+
+    Written, not allocated sparsely, so that the blocks are really taken;
+    :func:`free_reserve` gives them back when the disk fills, and
+    :func:`release_output_dir` at the end. A disk already too full for it is
+    left to the run's own writes to report.
+    """
+    reserve = Path(path) / RESERVE_NAME
+    try:
+        with open(reserve, "wb") as f:
+            f.write(bytes(RESERVE_BYTES))
+            f.flush()
+            os.fsync(f.fileno())
+    except OSError:
+        reserve.unlink(missing_ok=True)
+
+
+def free_reserve(path: str | os.PathLike) -> None:
+    """Give back the room :func:`reserve_space` set aside (the disk is full: the summary needs it)."""
+    (Path(path) / RESERVE_NAME).unlink(missing_ok=True)
+
+
+def is_disk_full(err: BaseException) -> bool:
+    """Whether an error is a full disk or an exceeded quota."""
+    import errno
+
+    return isinstance(err, OSError) and err.errno in (errno.ENOSPC, errno.EDQUOT)
 
 
 def claim_output_dir(path: str | os.PathLike, force: bool, markers: tuple[str, ...], kind: str) -> Path:

@@ -73,6 +73,35 @@ def _sha256(path: Path) -> str:
     return h.hexdigest()
 
 
+def _write_files(directory: Path, tmp: Path, restart: Path, step: int, states: dict, n_ranks: int,
+                meta: dict | None) -> None:
+    """Rank 0's part of a checkpoint: the restart file renamed, the state file, ``latest.json``, the
+    older checkpoints removed (the newest two kept)."""
+    os.replace(tmp, restart)
+    payload = {"format": FORMAT, "eild_lmp_version": __version__, "step": step, "states": states,
+               "n_ranks": n_ranks, "restart_sha256": _sha256(restart), "meta": meta or {}}
+    atomic_write(directory / f"state.{step}.pkl", lambda t: Path(t).write_bytes(pickle.dumps(payload)))
+    latest = directory / "latest.json"
+    try:
+        old = json.loads(latest.read_text()) if latest.is_file() else None
+        old_step = int(old["step"]) if old else None
+    except (ValueError, KeyError, TypeError):
+        old = old_step = None    # torn (a resume passed over it): keep the newest state before this one
+    if old_step is None:
+        earlier = [int(f.name.split(".")[1]) for f in directory.glob("state.*.pkl")
+                   if f.name.split(".")[1].isdigit() and int(f.name.split(".")[1]) < step]
+        old_step = max(earlier, default=step)
+    else:
+        old.pop("previous", None)
+    atomic_write(latest, lambda t: Path(t).write_text(json.dumps(
+        {"step": step, "restart": restart.name, "state": f"state.{step}.pkl", "previous": old})))
+    keep = {step, old_step}
+    for f in directory.glob("state.*.pkl"):
+        if int(f.name.split(".")[1]) not in keep:
+            f.unlink(missing_ok=True)
+            (directory / f"restart.{f.name.split('.')[1]}.lmp").unlink(missing_ok=True)
+
+
 def write_checkpoint(eng, directory: Path, meta: dict | None = None) -> None:
     """Write a restart file and every reporter's state (collective); ``meta`` is stored with them."""
     step = eng.current_step()
@@ -84,30 +113,15 @@ def write_checkpoint(eng, directory: Path, meta: dict | None = None) -> None:
         directory.mkdir(parents=True, exist_ok=True)
     eng.comm.Barrier()
     eng.lmp.command(f"write_restart {eng.name(tmp)}")
+    failed = None
     if eng.rank == 0:
-        os.replace(tmp, restart)
-        payload = {"format": FORMAT, "eild_lmp_version": __version__, "step": step, "states": states,
-                   "n_ranks": eng.size, "restart_sha256": _sha256(restart), "meta": meta or {}}
-        atomic_write(directory / f"state.{step}.pkl", lambda t: Path(t).write_bytes(pickle.dumps(payload)))
-        latest = directory / "latest.json"
         try:
-            old = json.loads(latest.read_text()) if latest.is_file() else None
-            old_step = int(old["step"]) if old else None
-        except (ValueError, KeyError, TypeError):
-            old = old_step = None    # torn (a resume passed over it): keep the newest state before this one
-        if old_step is None:
-            earlier = [int(f.name.split(".")[1]) for f in directory.glob("state.*.pkl")
-                       if f.name.split(".")[1].isdigit() and int(f.name.split(".")[1]) < step]
-            old_step = max(earlier, default=step)
-        else:
-            old.pop("previous", None)
-        atomic_write(latest, lambda t: Path(t).write_text(json.dumps(
-            {"step": step, "restart": restart.name, "state": f"state.{step}.pkl", "previous": old})))
-        keep = {step, old_step}
-        for f in directory.glob("state.*.pkl"):
-            if int(f.name.split(".")[1]) not in keep:
-                f.unlink(missing_ok=True)
-                (directory / f"restart.{f.name.split('.')[1]}.lmp").unlink(missing_ok=True)
+            _write_files(directory, tmp, restart, step, states, eng.size, meta)
+        except OSError as err:    # a full disk: every rank must hear of it, or the others wait at the barrier
+            failed = err
+    failed = eng.comm.bcast(failed, root=0) if eng.size > 1 else failed
+    if failed is not None:
+        raise failed
     eng.comm.Barrier()
 
 

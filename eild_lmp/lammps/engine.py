@@ -357,10 +357,10 @@ class Engine:
             now = self.current_step()
             if now < nxt or now >= target or self.stop_reason or self.abort_reason:
                 break
-            write_checkpoint(self, checkpoint_dir, checkpoint_meta)
+            self._checkpoint(checkpoint_dir, checkpoint_meta)
         now = self.current_step()
         if self.interrupted and self._checkpointing and now % CHECKPOINT_GRAIN == 0 and now > start:
-            write_checkpoint(self, checkpoint_dir, checkpoint_meta)    # the interrupted run's last
+            self._checkpoint(checkpoint_dir, checkpoint_meta)    # the interrupted run's last
             self.final_checkpoint = now
         t_load = time.perf_counter() - t0
         stop_step = self.current_step()
@@ -400,6 +400,13 @@ class Engine:
             "wall_reporters_s": self.wall_hooks,
             "wall_reporters_min_s": hooks_min,
         }
+
+    def _checkpoint(self, directory: Path, meta: dict | None) -> None:
+        try:
+            write_checkpoint(self, directory, meta)
+        except Exception as err:    # a full disk, a quota, a removed directory; LAMMPS raises a bare Exception
+            raise RunFailedError(f"the checkpoint at step {self.current_step()} could not be written "
+                                 f"({type(err).__name__}: {err})") from err
 
     def name(self, path: str | os.PathLike) -> str:
         """The name to write for ``path`` in a LAMMPS command (see :mod:`eild_lmp.lammps.paths`)."""

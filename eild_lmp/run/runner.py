@@ -37,7 +37,7 @@ from eild_lmp.lammps.reporters import (
     break_state_reporter,
 )
 from eild_lmp.rundir import RunDirectory, clear_for_writing, prepare_output, run_status, write_scene
-from eild_lmp._io import lock_output_dir, release_output_dir, write_csv, write_json, write_text
+from eild_lmp._io import free_reserve, is_disk_full, lock_output_dir, release_output_dir, reserve_space, write_csv, write_json, write_text
 from eild_lmp.scene import Scene
 from eild_lmp.model.specimen import Specimen, build_specimen
 from eild_lmp.run.summary import break_modes, break_results, cumulative_modes
@@ -239,6 +239,7 @@ def run_scene(
         files = write_outputs_of_specimen(rd, scene, specimen, plan)
         write_json(rd.summary, {"status": "running", "scene": scene.name,
                                 "note": "the run has not finished (or was killed): see checkpoint/"})
+        reserve_space(rd.path)
         return specimen, plan, files
 
     try:
@@ -284,6 +285,7 @@ def resume_run(run_dir: str | Path, progress: bool | None = None, checkpoint_eve
         # checked: take the run (two resumes of one run at once would write the same files), then
         # forget what the killed run wrote after the checkpoint
         lock_output_dir(rd.path)
+        reserve_space(rd.path)
         raw = rd / "load.raw"
         if raw.is_file():
             lines = raw.read_text().splitlines(keepends=True)
@@ -514,28 +516,39 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
 
     peak_mb = comm.gather(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0, root=0)
 
-    summary = None
-    if rank == 0:
-        summary = _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, size)
-        if monitor is not None:
-            summary["elastic_zone"] = _write_elastic_zone(rd, specimen, plan, zone, zone_records,
-                                                          summary.get("step_at_peak"))
-        if ae_nearby is not None:
-            summary["ae_recording"] = recorder.write(rd.ae, ae_nearby, vp=plan.vp, dt=plan.dt)
-        if ae_online is not None:
-            summary["ae_recording"] = ae_online
-        summary["wall_s"] = time.perf_counter() - t_start
-        summary["wall_setup_s"] = t_setup
-        summary["memory_peak_mb_per_rank"] = [round(m, 1) for m in peak_mb]
-        summary["checkpoint_every"] = checkpoint_every
-        summary["warnings"] = warnings
-        if resume:
-            summary["resumed_from_step"] = resume.step
-        if eng.interrupted:
-            summary["interrupted"] = {"signal": eng.interrupted[0], "step": eng.interrupted[1],
-                                      "checkpoint_step": eng.final_checkpoint}
-        write_json(rd.summary, summary)
-    summary = comm.bcast(summary, root=0)
+    def finish() -> dict:
+        # rank 0's part; a disk that fills on the way still leaves a summary that says "failed"
+        try:
+            summary = _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lammps_version, size)
+            if monitor is not None:
+                summary["elastic_zone"] = _write_elastic_zone(rd, specimen, plan, zone, zone_records,
+                                                              summary.get("step_at_peak"))
+            if ae_nearby is not None:
+                summary["ae_recording"] = recorder.write(rd.ae, ae_nearby, vp=plan.vp, dt=plan.dt)
+            if ae_online is not None:
+                summary["ae_recording"] = ae_online
+            summary["wall_s"] = time.perf_counter() - t_start
+            summary["wall_setup_s"] = t_setup
+            summary["memory_peak_mb_per_rank"] = [round(m, 1) for m in peak_mb]
+            summary["checkpoint_every"] = checkpoint_every
+            summary["warnings"] = warnings
+            if resume:
+                summary["resumed_from_step"] = resume.step
+            if eng.interrupted:
+                summary["interrupted"] = {"signal": eng.interrupted[0], "step": eng.interrupted[1],
+                                          "checkpoint_step": eng.final_checkpoint}
+            write_json(rd.summary, summary)
+        except OSError as err:
+            if not is_disk_full(err):
+                raise
+            free_reserve(rd.path)
+            write_json(rd.summary, {"status": "failed", "scene": scene.name, "steps": info.get("steps"),
+                                    "stopped_by": "failure", "wall_s": time.perf_counter() - t_start,
+                                    "failure": f"the disk filled while the run's outputs were written: {err}"})
+            raise
+        return summary
+
+    summary = rt.collective(finish, comm)
     if status == "interrupted":
         at = f" (step {eng.final_checkpoint}: it ran on to the checkpoint grain)" if eng.final_checkpoint else ""
         more = (f" (resume from the last checkpoint{at} with eild-lmp resume)" if checkpoint_every else "")

@@ -298,3 +298,30 @@ def test_a_full_disk_is_one_line_not_a_traceback(tmp_path, capsys, monkeypatch):
     assert not (tmp_path / "o" / ".eild-lmp.lock").exists()    # the lock is given back
     with pytest.raises(OSError):
         cli.main(["deck", str(SMALL_SCENE), "--out", str(tmp_path / "o2"), "-v"])    # -v: the traceback
+
+
+@pytest.mark.parametrize("where", ["outputs", "checkpoint"])
+def test_a_disk_that_fills_during_the_run_leaves_a_failed_summary(tmp_path, capsys, monkeypatch, where):
+    """The run sets room aside at its start (.eild-lmp.reserve): when the disk fills while it writes
+    its outputs or a checkpoint, summary.json still says "failed", with the reason."""
+    import errno
+    import json
+
+    from eild_lmp.lammps import checkpoint
+    from eild_lmp.run import runner
+
+    def full(*args, **kwargs):
+        assert (tmp_path / "o" / ".eild-lmp.reserve").stat().st_size > 0    # set aside before the run
+        raise OSError(errno.ENOSPC, "No space left on device", str(tmp_path / "o" / "load.csv"))
+
+    monkeypatch.setattr(*((runner, "_finish", full) if where == "outputs" else (checkpoint, "_write_files", full)))
+    data = copy.deepcopy(BASE)
+    data["specimen"].update(length_mm=16.0, height_mm=6.0, depth_mm=4.0)    # a few dozen spheres: quick
+    (tmp_path / "tiny.toml").write_text(tomli_w.dumps(data))
+    code, err = _main(capsys, "run", tmp_path / "tiny.toml", "--out", tmp_path / "o", "--no-progress",
+                      "--checkpoint-every", "1000")
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert code == 1 and s["status"] == "failed", (err, s)
+    assert ("disk filled" if where == "outputs" else "checkpoint at step 1000 could not be written") in s["failure"]
+    assert "Traceback" not in err
+    assert not list((tmp_path / "o").glob(".eild-lmp.*"))    # the reserve and the lock are given back
