@@ -667,6 +667,22 @@ def scene_from_dict(data: dict[str, Any], base: str | Path = ".", source: str = 
     return scene
 
 
+def as_resolved_now(data: dict[str, Any]) -> dict[str, Any]:
+    """A resolved scene written earlier (a checkpoint's, a study's case), as this version resolves it.
+
+    A key added to the scene since then takes its default, which is what the earlier version did
+    without the key: the scene is the same and a resume or a study may go on. Anything else that
+    changed (a key removed or renamed, a value out of today's bounds) leaves ``data`` as it is,
+    so that the comparison with today's scene names it.
+    """
+    import copy
+
+    try:
+        return _validate(copy.deepcopy(data), "an earlier resolved scene").to_toml_dict()
+    except InputError:
+        return data
+
+
 def _check_files_exist(scene: Scene, source: str) -> None:
     for key, p in (
         ("[specimen] packing_file", scene.specimen.packing_file),

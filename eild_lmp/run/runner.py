@@ -370,7 +370,9 @@ def check_resumable(rd: RunDirectory, cp: Checkpoint, scene: Scene, n_ranks: int
             f"the checkpoint of {rd.path} was written on {cp.n_ranks} rank(s) and this resume runs on {n_ranks}: "
             f"resume it on {cp.n_ranks} (`{command}`); on another number of ranks the forces are summed in "
             "another order and the result changes")
-    old = _flat(cp.meta.get("scene", {}))
+    from eild_lmp.scene import as_resolved_now
+
+    old = _flat(as_resolved_now(cp.meta.get("scene", {})))
     new = _flat(scene.to_toml_dict())
     changed = sorted(k for k in old.keys() | new.keys()
                      if k.split(".")[0] not in _RESUME_MAY_CHANGE and old.get(k) != new.get(k))

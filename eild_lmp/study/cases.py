@@ -42,7 +42,8 @@ from typing import Annotated, Any, Union
 from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator
 
 from eild_lmp.errors import InputError, OutputExistsError
-from eild_lmp.scene import Scene, format_validation_errors, load_scene, merge_updates, read_toml, scene_from_dict
+from eild_lmp.scene import (Scene, as_resolved_now, format_validation_errors, load_scene, merge_updates, read_toml,
+                             scene_from_dict)
 from eild_lmp.batch import deal, offset_seeds, run_case, split_world
 from eild_lmp.loadings import loading_test
 
@@ -261,7 +262,8 @@ def prepare_study_dir(study: Study, out: str | Path) -> Path:
             for k in want:
                 if k == "cases":
                     common = set(want["cases"]) & set(have.get("cases", {}))
-                    if not common or any(want["cases"][c] != have["cases"][c] for c in common):
+                    if not common or any(want["cases"][c] != json.loads(json.dumps(as_resolved_now(have["cases"][c])))
+                                         for c in common):
                         diff.append("cases")
                 elif k == "study":
                     ignore = ("replicates", "ranks_per_case")

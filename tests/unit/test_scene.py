@@ -134,3 +134,33 @@ def test_booleans_and_non_finite_numbers_are_refused(scene_dict, section, key, v
     scene_dict[section][key] = value
     with pytest.raises(InputError, match=match):
         scene_from_dict(scene_dict)
+
+
+def test_an_earlier_resolved_scene_without_a_new_key_is_the_same_scene(small_scene, tmp_path):
+    """A key added to the schema since a checkpoint or a study was written takes its default: the
+    resume and the study go on; a changed value is still named."""
+    import copy
+
+    from eild_lmp.lammps.checkpoint import Checkpoint
+    from eild_lmp._plugin_sources import fingerprint
+    from eild_lmp.rundir import RunDirectory
+    from eild_lmp.run.runner import check_resumable
+    from eild_lmp.scene import as_resolved_now
+
+    now = small_scene.to_toml_dict()
+    earlier = copy.deepcopy(now)
+    del earlier["loading"]["jaw_arc_deg"]    # as if written before the key existed (its default is 0)
+    assert earlier != now and as_resolved_now(earlier) == now
+    cp = Checkpoint(step=1000, restart=tmp_path / "r", states={}, n_ranks=1,
+                    meta={"scene": earlier, "plugin": fingerprint()})
+    check_resumable(RunDirectory(tmp_path), cp, small_scene, 1)
+    changed = copy.deepcopy(earlier)
+    changed["material"]["tensile_MPa"] = 1.0
+    cp = Checkpoint(step=1000, restart=tmp_path / "r", states={}, n_ranks=1,
+                    meta={"scene": changed, "plugin": fingerprint()})
+    with pytest.raises(InputError, match="material.tensile_MPa: 1.0 -> 9.0"):
+        check_resumable(RunDirectory(tmp_path), cp, small_scene, 1)
+    # a key that today's scene does not know is not quietly dropped
+    unknown = copy.deepcopy(now)
+    unknown["material"]["a_removed_key"] = 1.0
+    assert as_resolved_now(unknown) == unknown

@@ -164,3 +164,25 @@ def test_version_2_verdicts_in_evaluate_claims(tmp_path):
     by = {e["id"]: e for e in evaluate_claims(cf, runs)}
     assert by["strength"]["verdict"] == "does not hold" and by["softest"]["verdict"] == "does not hold"
     assert by["softest"]["holds"] is True  # version 1: any effect on the side counts
+
+
+def test_a_study_directory_written_before_a_new_scene_key_is_still_this_study(tmp_path):
+    """study.json's cases written before a key was added (so without it) are this study's cases:
+    the study resumes; a case that differs in a value is another study."""
+    import copy
+    import json
+
+    from eild_lmp.errors import OutputExistsError
+    from eild_lmp.study.cases import prepare_study_dir
+
+    study = Study(INPUTS / "paper_study.toml", scale=0.25, replicates=1)
+    have = json.loads(json.dumps(study.resolved()))
+    for case in have["cases"].values():
+        del case["loading"]["jaw_arc_deg"]    # a key of today's schema, at its default
+    (tmp_path / "study.json").write_text(json.dumps(have))
+    prepare_study_dir(study, tmp_path)
+    other = copy.deepcopy(have)
+    next(iter(other["cases"].values()))["material"]["tensile_MPa"] = 1.0
+    (tmp_path / "study.json").write_text(json.dumps(other))
+    with pytest.raises(OutputExistsError, match="differs in cases"):
+        prepare_study_dir(study, tmp_path)
