@@ -262,8 +262,11 @@ class ValidityConfig(_Section):
 #: the loading tests (one class each in eild_lmp.loadings, which declares them) and the specimen
 #: shapes each accepts
 TEST_SHAPES: dict[str, tuple[str, ...]] = {name: cls.specimen_shapes for name, cls in TESTS.items()}
-#: [loading] keys that belong to one test only (the others refuse them)
-TEST_ONLY_KEYS: dict[str, str] = {k: name for name, cls in TESTS.items() for k in cls.own_keys}
+#: [loading] keys that belong to some tests only (the others refuse them), and those tests
+TEST_ONLY_KEYS: dict[str, tuple[str, ...]] = {}
+for _name, _cls in TESTS.items():
+    for _k in _cls.own_keys:
+        TEST_ONLY_KEYS[_k] = TEST_ONLY_KEYS.get(_k, ()) + (_name,)
 
 
 class LoadingConfig(_Section):
@@ -289,6 +292,25 @@ class LoadingConfig(_Section):
         "of the disc's surface) within this arc, centred on the loaded diameter, at the top and at the bottom are "
         "moved rigidly (the upper cap down at the piston speed, the lower one held) instead of flat platens; "
         "0 = flat platens [degrees]",
+    )
+    platens: Literal["flat", "capped"] = Field(
+        "flat",
+        description="ucs: 'flat' (two rigid platens; a specimen cut from a packing has rough ends, which touch "
+        "them only where they stand out) or 'capped' (the end layers of the specimen, cap_thickness_mm thick, "
+        "are moved rigidly with the platens: a specimen capped or ground flat and bonded to its platens, as a "
+        "lab prepares one)",
+    )
+    cap_thickness_mm: Union[Auto, PositiveFloat] = Field(
+        "auto",
+        description="ucs with platens = 'capped': the spheres whose outer surface lies within this distance of "
+        "an end form that end's cap [mm]; auto = one largest sphere diameter",
+    )
+    lateral: Literal["fixed", "free"] = Field(
+        "fixed",
+        description="ucs caps and brazilian jaws: 'fixed' (their spheres move rigidly with the platen: held "
+        "across the load, not rotating; a platen that grips) or 'free' (their motion along the load is imposed; "
+        "across it they move and rotate under their bonds, damped as the other spheres: a platen without "
+        "friction, Yade's blockedDOFs = 'z')",
     )
     end_zone_mm: Annotated[float, Field(ge=0)] = Field(
         0.0,
@@ -379,12 +401,12 @@ class LoadingConfig(_Section):
     @model_validator(mode="after")
     def _keys_of_the_test(self) -> "LoadingConfig":
         # a key away from its default (not "given": a scene dumped and validated again gives every key)
-        foreign = sorted(k for k, test in TEST_ONLY_KEYS.items()
-                         if test != self.test and getattr(self, k) != type(self).model_fields[k].get_default(
+        foreign = sorted(k for k, tests in TEST_ONLY_KEYS.items()
+                         if self.test not in tests and getattr(self, k) != type(self).model_fields[k].get_default(
                              call_default_factory=True))
         if foreign:
-            raise ValueError(f"test = {self.test!r} has no {', '.join(foreign)} (keys of test = "
-                             f"{TEST_ONLY_KEYS[foreign[0]]!r})")
+            owners = " or ".join(repr(t) for t in TEST_ONLY_KEYS[foreign[0]])
+            raise ValueError(f"test = {self.test!r} has no {', '.join(foreign)} (keys of test = {owners})")
         TESTS[self.test]().check_loading(self)
         return self
 

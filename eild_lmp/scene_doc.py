@@ -73,8 +73,9 @@ def render() -> str:
         "`alpha_file`, `eild`; `cutoff_max > cutoff_min`; `sampling = \"empirical\"` needs `eild`.",
         "`[loading] test` accepts the `[specimen] shape`s "
         + "; ".join(f"`{t}`: {', '.join(repr(x) for x in shapes)}" for t, shapes in sc.TEST_SHAPES.items())
-        + "; a key of one test only (" + ", ".join(f"`{k}`" for k in sc.TEST_ONLY_KEYS)
-        + ") is refused by the others when set away from its default.",
+        + "; a key of some tests only is refused by the others when set away from its default ("
+        + "; ".join(f"`{t}`: " + ", ".join(f"`{k}`" for k, ts in sc.TEST_ONLY_KEYS.items() if t in ts)
+                    for t in sc.TESTS if any(t in ts for ts in sc.TEST_ONLY_KEYS.values())) + ").",
         "",
     ]
     from eild_lmp.loadings import TESTS

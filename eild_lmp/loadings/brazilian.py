@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
-from eild_lmp.loadings.platens import Platens, distance_to_platens, place_platens, platen_lines
+from eild_lmp.loadings.platens import Platens, distance_to_platens, held_end_lines, place_platens, platen_lines
 
 
 @dataclass(frozen=True)
@@ -32,6 +32,7 @@ class BrazilianGeometry(Platens):
     zc: float = 0.0
     jaw_arc_deg: float = 0.0
     rim: float = 0.0
+    lateral: str = "fixed"
 
     def jaw_members(self, positions: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Indices of the spheres of the lower and the upper jaw: rim spheres within the arc of each."""
@@ -49,7 +50,7 @@ class Brazilian(LoadingTest):
 
     name = "brazilian"
     specimen_shapes = ("disc",)
-    own_keys = ("jaw_arc_deg",)
+    own_keys = ("jaw_arc_deg", "lateral")
     load_columns = ("displacement_mm", "load_N", "tensile_stress_MPa", "reaction_N", "broken_tensile", "broken_shear")
     curves = (("displacement_mm", "tensile_stress_MPa", "2P / (pi D t)"),)
     axis_labels = ("platen displacement [mm]", "indirect tensile stress [MPa]")
@@ -71,7 +72,7 @@ class Brazilian(LoadingTest):
         sp = scene.specimen
         g = BrazilianGeometry(**vars(p), diameter=sp.length_mm * 1e-3, thickness=sp.depth_mm * 1e-3,
                               zc=float(0.5 * specimen.packing.box[2]), jaw_arc_deg=float(scene.loading.jaw_arc_deg),
-                              rim=2.0 * float(specimen.packing.radii.max()))
+                              rim=2.0 * float(specimen.packing.radii.max()), lateral=scene.loading.lateral)
         if g.jaw_arc_deg:
             low, up = g.jaw_members(specimen.packing.positions)
             if not len(low) or not len(up):
@@ -81,6 +82,10 @@ class Brazilian(LoadingTest):
                                  "bottom of the disc: make it wider")
         return g
 
+    def check_loading(self, loading) -> None:
+        if loading.lateral != "fixed" and not loading.jaw_arc_deg:
+            raise ValueError("lateral is the jaws' setting: set jaw_arc_deg")
+
     def period(self, geometry, young: float, density: float) -> float:
         return 2.0 * geometry.height / np.sqrt(young / density)
 
@@ -88,7 +93,7 @@ class Brazilian(LoadingTest):
         return distance_to_platens(points, geometry)
 
     def integrate_group(self, plan) -> str:
-        return "mobile" if plan.geometry.jaw_arc_deg else "all"
+        return "mobile" if plan.geometry.jaw_arc_deg and plan.geometry.lateral == "fixed" else "all"
 
     def system_section(self, specimen, plan) -> str:
         g = plan.geometry
@@ -102,8 +107,9 @@ class Brazilian(LoadingTest):
     def deck_section(self, specimen, plan) -> str:
         if not plan.geometry.jaw_arc_deg:
             return platen_lines(plan) + "variable        none equal 0\n"
-        v = _g(plan.piston_velocity)
-        return f"""\
+        if plan.geometry.lateral == "fixed":    # the deck as it was before lateral existed, to the byte
+            v = _g(plan.piston_velocity)
+            return f"""\
 # ---- the upper jaw moves down at {plan.piston_velocity} m/s from step 0, the lower one is held
 variable        pz equal -{v}*step*dt
 fix             hold jaw_lo move linear 0.0 0.0 0.0
@@ -115,6 +121,7 @@ variable        pload equal c_f_hi
 variable        react equal -c_f_lo
 variable        none equal 0
 """
+        return held_end_lines(plan, "jaw", "free", "jaw") + "variable        none equal 0\n"
 
     def record_columns(self, plan) -> tuple[str, str]:
         return " v_react v_none", " reaction_N unused"

@@ -93,3 +93,40 @@ fix             w_bot all eild/wall/polygon {_g(g.xc)} {_g(g.z_bottom - g.half_w
 variable        pload equal f_w_top[3]
 variable        react equal -f_w_bot[3]
 """
+
+
+def held_end_lines(plan, group: str, lateral: str, what: str) -> str:
+    """Two groups of end spheres (``{group}_lo``, ``{group}_hi``) driven along z: ``v_pz``, ``v_pload``, ``v_react``.
+
+    The upper one moves down at the piston speed from step 0, the lower one is held. With
+    ``lateral = "fixed"`` both are moved rigidly (``fix move``: held across the load, not
+    rotating; the groups are left out of the integration). With ``"free"`` only their z motion
+    is imposed: they stay in the integration, damped and rotating like every other sphere,
+    with the z force zeroed and the z velocity set (Yade's ``blockedDOFs = "z"``), and the load
+    is the z force ``fix setforce`` took off them.
+    """
+    v = _g(plan.piston_velocity)
+    if lateral == "fixed":
+        return f"""\
+# ---- the upper {what} moves down at {plan.piston_velocity} m/s from step 0, the lower one is held; both held across the load
+variable        pz equal -{v}*step*dt
+fix             hold {group}_lo move linear 0.0 0.0 0.0
+fix             push {group}_hi move linear 0.0 0.0 -{v}
+# load = the specimen's push on the upper {what} (compression positive); reaction = its push on the lower one
+compute         f_hi {group}_hi reduce sum fz
+compute         f_lo {group}_lo reduce sum fz
+variable        pload equal c_f_hi
+variable        react equal -c_f_lo
+"""
+    return f"""\
+# ---- the upper {what} moves down at {plan.piston_velocity} m/s from step 0, the lower one is held, along z only:
+# across the load their spheres move and rotate under their bonds, damped as the others (Yade's blockedDOFs "z")
+variable        pz equal -{v}*step*dt
+velocity        {group}_lo set NULL NULL 0.0
+velocity        {group}_hi set NULL NULL -{v}
+fix             hold {group}_lo setforce NULL NULL 0.0
+fix             push {group}_hi setforce NULL NULL 0.0
+# load = the z force taken off the upper {what} (the specimen's push, compression positive); reaction = the lower one's
+variable        pload equal f_push[3]
+variable        react equal -f_hold[3]
+"""

@@ -38,7 +38,7 @@ import numpy as np
 import pandas as pd
 
 from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
-from eild_lmp.loadings.platens import Platens, distance_to_platens, place_platens, platen_lines
+from eild_lmp.loadings.platens import Platens, distance_to_platens, held_end_lines, place_platens, platen_lines
 
 
 @dataclass(frozen=True)
@@ -58,6 +58,14 @@ class UcsGeometry(Platens):
     area: float = 0.0
     shape: str = "cylinder"
     diameter: float = 0.0
+    cap_thickness: float = 0.0
+    lateral: str = "fixed"
+
+    def cap_members(self, positions: np.ndarray, radii: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Indices of the spheres of the lower and the upper cap: outer surface within the cap's thickness of the end."""
+        z = positions[:, 2]
+        return (np.flatnonzero(z - radii <= self.z_bottom + self.cap_thickness),
+                np.flatnonzero(z + radii >= self.z_top - self.cap_thickness))
 
 
 def gauge_groups(positions: np.ndarray, radii: np.ndarray, g: Platens) -> dict[str, tuple[np.ndarray, float]]:
@@ -97,6 +105,7 @@ class Ucs(LoadingTest):
 
     name = "ucs"
     specimen_shapes = ("cylinder", "box")
+    own_keys = ("platens", "cap_thickness_mm", "lateral")
     load_columns = ("axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa", "axial_strain_platen",
                     "load_N", "displacement_mm", "reaction_N", "broken_tensile", "broken_shear")
     curves = (("axial_strain", "axial_stress_MPa", "axial"), ("lateral_strain", "axial_stress_MPa", "lateral"),
@@ -119,13 +128,38 @@ class Ucs(LoadingTest):
         "height_mm, area_mm2, diameter_mm": "specimen height between the platens, cross-section, diameter",
     }
 
+    def check_loading(self, loading) -> None:
+        if loading.platens == "flat" and (loading.cap_thickness_mm != "auto" or loading.lateral != "fixed"):
+            raise ValueError("cap_thickness_mm and lateral are the caps' settings: set platens = \"capped\"")
+
+    def check_specimen(self, loading, specimen) -> None:
+        t = loading.cap_thickness_mm
+        if loading.platens == "capped" and t != "auto" and 2.0 * t > 0.5 * specimen.height_mm:
+            raise ValueError(f"[loading] cap_thickness_mm = {t} leaves less than half of the {specimen.height_mm} mm "
+                             "height between the caps: the gauge slices at 1/4 and 3/4 of the height would lie in them")
+
     def geometry(self, scene, specimen) -> UcsGeometry:
         p = place_platens(specimen.packing.positions, specimen.contact_radii, specimen.packing.box)
-        sp = scene.specimen
+        sp, load = scene.specimen, scene.loading
+        caps = {}
+        if load.platens == "capped":
+            t = 2.0 * float(specimen.packing.radii.max()) if load.cap_thickness_mm == "auto" else load.cap_thickness_mm * 1e-3
+            caps = {"cap_thickness": float(t), "lateral": load.lateral}
         if sp.shape == "cylinder":
             d = sp.length_mm * 1e-3
-            return UcsGeometry(**vars(p), area=math.pi * d * d / 4.0, shape="cylinder", diameter=d)
-        return UcsGeometry(**vars(p), area=sp.length_mm * sp.depth_mm * 1e-6, shape="box")
+            g = UcsGeometry(**vars(p), area=math.pi * d * d / 4.0, shape="cylinder", diameter=d, **caps)
+        else:
+            g = UcsGeometry(**vars(p), area=sp.length_mm * sp.depth_mm * 1e-6, shape="box", **caps)
+        if g.cap_thickness:
+            low, up = g.cap_members(specimen.packing.positions, specimen.packing.radii)
+            if not len(low) or not len(up):
+                from eild_lmp.errors import InputError
+
+                raise InputError("[loading] cap_thickness_mm holds no sphere at an end of the specimen: make it thicker")
+        return g
+
+    def integrate_group(self, plan) -> str:
+        return "mobile" if plan.geometry.cap_thickness and plan.geometry.lateral == "fixed" else "all"
 
     def period(self, geometry: UcsGeometry, young: float, density: float) -> float:
         # the axial period between two platens, 2 H / vp
@@ -136,7 +170,14 @@ class Ucs(LoadingTest):
         groups = {**gauge_groups(x, r, plan.geometry), **mantle_groups(x, r, plan.geometry)}
         text = ("# ---- the spheres that measure the strains: two gauge slices at 1/4 and 3/4 of the height (axial),\n"
                 "# the mantle at mid-height (lateral)\n")
-        return text + "".join(id_group(name, ids) for name, (ids, _) in groups.items())
+        text += "".join(id_group(name, ids) for name, (ids, _) in groups.items())
+        g = plan.geometry
+        if g.cap_thickness:
+            low, up = g.cap_members(x, r)
+            text += (f"# ---- the caps: the spheres whose outer surface lies within {g.cap_thickness * 1e3:.4g} mm of an end, "
+                     "moved rigidly with the platens\n" + id_group("cap_lo", low) + id_group("cap_hi", up)
+                     + "group           caps union cap_lo cap_hi\ngroup           mobile subtract all caps\n")
+        return text
 
     def loader_distance(self, points, geometry):
         return distance_to_platens(points, geometry)
@@ -146,7 +187,8 @@ class Ucs(LoadingTest):
         x, r = specimen.packing.positions, specimen.packing.radii
         ref = [d for _, d in mantle_groups(x, r, g).values()]
         (_, z_lo), (_, z_hi) = gauge_groups(x, r, g).values()
-        text = platen_lines(plan) + f"""\
+        loaders = held_end_lines(plan, "cap", g.lateral, "cap") if g.cap_thickness else platen_lines(plan)
+        text = loaders + f"""\
 # axial strain between the gauge slices (shortening positive)
 compute         zg_lo gauge_lo reduce ave z
 compute         zg_hi gauge_hi reduce ave z

@@ -100,6 +100,24 @@ def test_tension_and_compression_see_the_same_elastic_solid(lab_runs):
     assert _summary(lab_runs["ucs"])["ucs_MPa"] > 3 * s["tensile_strength_MPa"]
 
 
+def test_capped_ends_load_a_rough_ended_cylinder_over_its_whole_section(tmp_path, lab_runs):
+    """A cylinder cut from a yade_like packing has rough ends: flat platens load the few spheres that
+    stand out (docs/labtests.md: 3.2 MPa on this size, 0.13 of the 24 MPa of a flat-ended cylinder).
+    Capped ends free across the load (Yade's blockedDOFs "z") load the whole section: the gauge
+    sees the flat-ended cylinder's stiffness, and the strength is of its order (measured 0.72 of it:
+    free ends do not confine the specimen as the platens' friction does)."""
+    data = tomllib.loads(small_scene(tmp_path, "ucs", platens="capped", lateral="free").read_text())
+    data["specimen"]["packing"] = "yade_like"
+    path = tmp_path / "capped.toml"
+    path.write_text(tomli_w.dumps(data))
+    run_cli("run", path, "--out", tmp_path / "capped", "--no-progress")
+    s, flat_ends = _summary(tmp_path / "capped"), _summary(lab_runs["ucs"])
+    assert s["status"] == "completed" and s["validity"]["valid"], s["validity"]
+    assert s["ucs_MPa"] > 0.5 * flat_ends["ucs_MPa"]
+    assert s["young_modulus_GPa"] == pytest.approx(flat_ends["young_modulus_GPa"], rel=0.25)
+    assert 0.0 < s["poisson_ratio"] < 0.5
+
+
 def test_grips_resume_after_a_kill(tmp_path):
     scene = small_scene(tmp_path, "direct_tension")
     ref = tmp_path / "ref"

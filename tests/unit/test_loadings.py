@@ -80,6 +80,51 @@ def test_each_test_checks_what_its_keys_cannot_check_alone():
     scene_from_dict(data)    # the default grips leave a gauge length
 
 
+def test_caps_and_the_lateral_condition_are_their_tests_settings():
+    data = _dict("three_point_bending_small.toml")
+    data["loading"]["lateral"] = "free"
+    assert "has no lateral (keys of test = 'ucs' or 'brazilian')" in _error(data)
+    data = _dict("ucs_cylinder.toml")
+    data["loading"]["lateral"] = "free"
+    assert 'set platens = "capped"' in _error(data)
+    data["loading"]["platens"] = "capped"
+    data["loading"]["cap_thickness_mm"] = 30.0
+    assert "less than half" in _error(data)
+    data = _dict("brazilian_disc.toml")
+    data["loading"].update(lateral="free", jaw_arc_deg=0.0)
+    assert "set jaw_arc_deg" in _error(data)
+
+
+@pytest.mark.parametrize("lateral, push, load, integrated", [
+    ("fixed", "push cap_hi move linear 0.0 0.0 -0.03", "c_f_hi", "mobile"),
+    ("free", "push cap_hi setforce NULL NULL 0.0", "f_push[3]", "all")])
+def test_a_capped_ucs_moves_its_end_layers_with_the_platens(lateral, push, load, integrated):
+    """The caps are the end spheres within the cap thickness of each end, moved rigidly (out of the
+    integration) or along z only (integrated, z force taken off); the load is the upper cap's z force."""
+    from types import SimpleNamespace
+
+    from eild_lmp.model.specimen import build_specimen
+
+    data = _dict("ucs_cylinder.toml")
+    data["specimen"].update(length_mm=20.0, depth_mm=20.0, height_mm=40.0)
+    data["loading"].update(platens="capped", lateral=lateral)
+    scene = scene_from_dict(data, base=INPUTS)
+    sp = build_specimen(scene)
+    test = loading_test("ucs")
+    g = test.geometry(scene, sp)
+    x, r = sp.packing.positions, sp.packing.radii
+    low, up = g.cap_members(x, r)
+    assert g.cap_thickness == pytest.approx(2 * r.max())
+    assert np.all(x[low, 2] - r[low] <= g.z_bottom + g.cap_thickness) and np.all(x[up, 2] + r[up] >= g.z_top - g.cap_thickness)
+    assert not set(low) & set(up) and 0 < len(low) < 0.3 * len(x)
+    plan = SimpleNamespace(geometry=g, piston_velocity=0.03)
+    assert test.integrate_group(plan) == integrated
+    deck = test.deck_section(sp, plan)
+    assert f"fix             {push}" in deck and "w_top" not in deck
+    assert f"variable        pload equal {load}" in deck
+    assert "group           mobile subtract all caps" in test.system_section(sp, plan)
+
+
 def test_a_lab_scene_survives_updates():
     # a study dumps and validates again: every key is then given, none away from its default
     s = load_scene(INPUTS / "direct_tension_prism.toml")
