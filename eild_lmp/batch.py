@@ -111,4 +111,55 @@ def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: in
     return "completed"
 
 
-__all__ = ["offset_seeds", "deal", "split_world", "run_case"]
+def run_batch(scene_files: Sequence[str | Path], out: str | Path, ranks_per_case: int = 1,
+              checkpoint_every: int | None = None, retry_failed: bool = False) -> dict[str, str]:
+    """Run several scenes in one MPI invocation (``eild-lmp batch``): an ensemble, a sweep.
+
+    Every scene is read and checked before the first case runs (a bad one is refused with its
+    file named, nothing run); the world is split into groups of ``ranks_per_case`` ranks, the
+    scenes are dealt to them in their order, and each runs into ``out/<its file's stem>`` as
+    ``eild-lmp run`` would and is analysed for AE, as a study's cases are (``eild-lmp plot``
+    draws its figures). A batch is resumable: a completed case is skipped, one with a checkpoint
+    resumed.
+
+    Returns
+    -------
+    dict
+        The status of each case by its directory's name (on every rank).
+
+    Raises
+    ------
+    InputError
+        Two scene files with one stem, or a scene that does not validate.
+    """
+    from eild_lmp.scene import load_scene
+
+    files = [Path(f) for f in scene_files]
+    stems = [f.stem for f in files]
+    twice = sorted({s for s in stems if stems.count(s) > 1})
+    if twice:
+        raise InputError(f"two scene files share the name {twice[0]!r}: each case runs into out/<file name>")
+    scenes = [load_scene(f) for f in files]
+    out = Path(out)
+    world, comm, groups, color = split_world(ranks_per_case)
+    head = comm.Get_rank() == 0
+    prefix = "[batch" + (f" group {color}/{groups}]" if groups > 1 else "]")
+
+    def say(msg):
+        if head:
+            logger.info(f"{prefix} {msg}")
+
+    mine = deal(list(zip(stems, scenes)), groups)[color]
+    statuses = {stem: run_case(scene, out / stem, comm, say, stem, checkpoint_every=checkpoint_every,
+                               retry_failed=retry_failed) for stem, scene in mine}
+    parts = world.gather(statuses if head else {}, root=0)
+    result = None
+    if world.Get_rank() == 0:
+        merged = {k: v for p in parts for k, v in p.items()}
+        result = {stem: merged.get(stem, "missing") for stem in stems}
+    if groups > 1:
+        comm.Free()
+    return world.bcast(result, root=0)
+
+
+__all__ = ["offset_seeds", "deal", "split_world", "run_case", "run_batch"]

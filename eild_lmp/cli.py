@@ -82,6 +82,18 @@ def _cmd_study(args) -> int:
     return 0 if all(v == "completed" for v in res["cases"].values()) else 1
 
 
+def _cmd_batch(args) -> int:
+    from eild_lmp.batch import run_batch
+    from eild_lmp.lammps import runtime as rt
+
+    res = run_batch(args.scenes, args.out, ranks_per_case=args.ranks_per_case,
+                    checkpoint_every=args.checkpoint_every, retry_failed=args.retry_failed)
+    if rt.rank() == 0:
+        for stem, st in res.items():
+            print(f"  {stem:>24s}: {st}")
+    return 0 if all(v == "completed" for v in res.values()) else 1
+
+
 def _cmd_calibrate(args) -> int:
     from eild_lmp.calibration.search import run_calibration
     from eild_lmp.lammps import runtime as rt
@@ -344,6 +356,16 @@ def build_parser() -> argparse.ArgumentParser:
     _progress_options(st)
     st.set_defaults(func=_cmd_study)
 
+    ba = sub.add_parser("batch", help="run several scenes in one MPI invocation (an ensemble, a sweep): "
+                                      "mpirun -np N runs N / K of them at once")
+    ba.add_argument("scenes", nargs="+", help="scene files (TOML); each runs into OUT/<file name without .toml>")
+    ba.add_argument("--out", required=True, type=_out_path, help="batch directory (reused: finished cases are not rerun)")
+    ba.add_argument("--ranks-per-case", type=int, default=1, metavar="K", help="MPI ranks of each case (default 1)")
+    ba.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
+                    help="checkpoint each case every N steps (a multiple of 1000)")
+    ba.add_argument("--retry-failed", action="store_true", help="run again the cases that failed earlier")
+    ba.set_defaults(func=_cmd_batch)
+
     ca = sub.add_parser("calibrate", help="calibrate micro-parameters to target macro-properties (optuna over MPI)")
     ca.add_argument("calibration_file", help="calibration file (TOML), e.g. inputs/calibration_lac_du_bonnet.toml")
     ca.add_argument("--out", required=True, type=_out_path, help="calibration directory (reused: evaluated cases are not rerun; "
@@ -468,6 +490,7 @@ _EXAMPLES = {
            "--out small.toml`)",
     "resume": "eild-lmp resume runs/paper --checkpoint-every 20000",
     "study": "mpirun -np 2 eild-lmp study study.toml --out runs/study --replicates 3",
+    "batch": "mpirun -np 2 eild-lmp batch a.toml b.toml c.toml --out runs/sweep",
     "report": "eild-lmp report runs/study",
     "calibrate": "mpirun -np 2 eild-lmp calibrate calibration.toml --out runs/cal",
     "paraview": "eild-lmp paraview runs/study/cases/rep00/shape_4",

@@ -19,7 +19,7 @@ from eild_lmp.lammps import plugin as jcfpm_plugin
 
 from ..conftest import INPUTS, SHARED, requires_shared, run_cli
 
-pytestmark = [requires_shared(),
+pytestmark = [requires_shared(), pytest.mark.mpi,
               pytest.mark.skipif(not jcfpm_plugin.available(), reason="polygon loaders need the plugin")]
 
 SHAPES = ["inf", "2", "4"]
@@ -50,16 +50,13 @@ def _scene(shape, suffix, k, tmp):
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    out = {}
+    """The 12 runs in one `mpirun -np 2 eild-lmp batch` (two one-rank cases at a time)."""
     base = tmp_path_factory.mktemp("yade_small")
-    for shape in SHAPES:
-        for law, suffix, members in (("jcfpm", "", MEMBERS), ("bpm_rotational", "_bpm", 1)):
-            out[shape, law] = []
-            for k in range(members):
-                d = base / f"{shape}{suffix}_m{k}"
-                run_cli("run", _scene(shape, suffix, k, base), "--out", d, "--no-progress")
-                out[shape, law].append(json.loads((d / "summary.json").read_text()))
-    return out
+    files = {(shape, law): [_scene(shape, suffix, k, base) for k in range(members)]
+             for shape in SHAPES for law, suffix, members in (("jcfpm", "", MEMBERS), ("bpm_rotational", "_bpm", 1))}
+    run_cli("batch", *[f for fs in files.values() for f in fs], "--out", base / "runs", ranks=2, timeout=1800)
+    return {key: [json.loads((base / "runs" / f.stem / "summary.json").read_text()) for f in fs]
+            for key, fs in files.items()}
 
 
 def rel(a, b):
