@@ -1,5 +1,5 @@
-"""Checkpoint and resume: on one rank a run with checkpoints, and one killed with SIGKILL and
-resumed, give the same files as the same run without checkpoints; on two ranks a killed and
+"""Checkpoint and resume: on one rank a run killed with SIGKILL and resumed (checkpoints on) gives
+the same files as the same run without checkpoints; on two ranks a killed and
 resumed run gives the files of the run left alone with the same checkpoint interval. The killed
 run's directory has white space, '#', '$', quotes and '&' in its name."""
 
@@ -50,21 +50,20 @@ def _run_and_kill(scene, out, kill_after=KILL_AFTER, timeout=120.0, ranks=1):
 @pytest.mark.parametrize("law,ae_mode,ranks", [("jcfpm", "record", 1), ("bpm_rotational", "record", 1),
                                                ("jcfpm", "online", 1),
                                                pytest.param("jcfpm", "online", 2, marks=pytest.mark.mpi)])
-def test_killed_run_resumes_to_identical_outputs(tmp_path, law, ae_mode, ranks):
+def test_killed_run_resumes_to_identical_outputs(tmp_path, request, law, ae_mode, ranks):
     if law == "jcfpm":
         from eild_lmp.lammps import plugin as jcfpm_plugin
 
         if not jcfpm_plugin.available():
             pytest.skip("jcfpm plugin not built")
-    scene = scene_variant(tmp_path, {"solver": {"bond_law": law}, "ae": {"mode": ae_mode}}, f"small_{law}")
-    ref = tmp_path / "ref"
-    run_cli("run", scene, "--out", ref, "--no-progress", "--checkpoint-every", EVERY, ranks=ranks)
-    if ranks == 1 and law == "jcfpm":
-        # checkpointing is invisible: the same files as the run without checkpoints
-        plain = tmp_path / "plain"
-        run_cli("run", scene, "--out", plain, "--no-progress")
-        for f in ("load.csv", "breaks.csv", "ae_events.csv", "bonds.csv"):
-            assert (plain / f).read_bytes() == (ref / f).read_bytes(), f
+    if (law, ae_mode, ranks) == ("jcfpm", "record", 1):
+        # the small scene itself, whose run without checkpoints the session has: checkpointing is
+        # invisible when a run checkpointed, killed and resumed gives its files
+        scene, ref = SMALL_SCENE, request.getfixturevalue("small_run")
+    else:
+        scene = scene_variant(tmp_path, {"solver": {"bond_law": law}, "ae": {"mode": ae_mode}}, f"small_{law}")
+        ref = tmp_path / "ref"
+        run_cli("run", scene, "--out", ref, "--no-progress", "--checkpoint-every", EVERY, ranks=ranks)
 
     # in a directory whose name LAMMPS would split and cut (the engine gives it a link of a plain name)
     out = tmp_path / "killed run #1 $x 'q' & y"
