@@ -18,11 +18,11 @@ setup: $(BIN)/.installed
 demo: setup
 	$(BIN)/eild-lmp run inputs/three_point_bending_small.toml --out runs/small --force
 
-# set up, then run the default test suite (well under 15 minutes on 2 cores)
+# set up, then run the default test suite (README: what each tier costs)
 test: setup
 	$(BIN)/python -m pytest -q
 
-# the pure tests only: no LAMMPS run (about two minutes)
+# the pure tests only: no LAMMPS run, no subprocess (about two minutes)
 test-unit: setup
 	$(BIN)/python -m pytest -q tests/unit
 
