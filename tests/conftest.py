@@ -56,10 +56,24 @@ def small_scene():
 
 
 @pytest.fixture(scope="session")
-def small_run(tmp_path_factory):
-    """The embedded default scene run once for the session (serial)."""
+def small_run_piped(tmp_path_factory):
+    """The embedded default scene run once for the session (serial), with neither --progress nor
+    --no-progress: its stderr is a pipe, so it draws no bar by itself. (directory, process)."""
     out = tmp_path_factory.mktemp("runs") / "small"
-    run_cli("run", SMALL_SCENE, "--out", out, "--no-progress")
+    return out, run_cli("run", SMALL_SCENE, "--out", out)
+
+
+@pytest.fixture(scope="session")
+def small_run(small_run_piped):
+    """The embedded default scene run once for the session (serial)."""
+    return small_run_piped[0]
+
+
+@pytest.fixture(scope="session")
+def small_run_np2(tmp_path_factory):
+    """The embedded default scene run once for the session on two ranks (mpirun -np 2)."""
+    out = tmp_path_factory.mktemp("runs_np2") / "np2"
+    run_cli("run", SMALL_SCENE, "--out", out, "--no-progress", ranks=2)
     return out
 
 

@@ -51,13 +51,12 @@ def test_bit_identical_on_one_rank(small_run, tmp_path):
 
 
 @pytest.mark.mpi
-def test_two_ranks_agree(small_run, tmp_path):
+def test_two_ranks_agree(small_run, small_run_np2, tmp_path):
     """Two ranks sum the forces in another order: the run must be one more member of the
     one-rank round-off ensemble (docs/reproducibility.md), and the first breaks the same."""
     from eild_lmp.study.claims import interval_stats
 
-    run_cli("run", SMALL_SCENE, "--out", tmp_path / "np2", "--no-progress", ranks=2)
-    two = tmp_path / "np2"
+    two = small_run_np2
     ones = [small_run, *roundoff_ensemble(SMALL_SCENE, tmp_path, "piston_velocity_m_s")]
 
     def peak_and_prepeak(run):

@@ -123,29 +123,29 @@ def test_bad_scene_exit_code_2(tmp_path):
 
 
 @pytest.mark.mpi
-def test_one_and_two_ranks_agree(small_run, tmp_path):
-    run_cli("run", SMALL_SCENE, "--out", tmp_path / "np2", "--no-progress", ranks=2)
+def test_one_and_two_ranks_agree(small_run, small_run_np2):
+    np2 = small_run_np2
     one = json.loads((small_run / "summary.json").read_text())
-    two = json.loads((tmp_path / "np2" / "summary.json").read_text())
+    two = json.loads((np2 / "summary.json").read_text())
     assert two["n_ranks"] == 2
     assert two["peak_load_N"] == pytest.approx(one["peak_load_N"], rel=0.02)
     # the specimen is bit-identical whatever the rank count
-    assert (tmp_path / "np2" / "bonds.csv").read_bytes() == (small_run / "bonds.csv").read_bytes()
+    assert (np2 / "bonds.csv").read_bytes() == (small_run / "bonds.csv").read_bytes()
     # the AE catalogues up to the peak agree within 10 % in event count (after the peak the
     # dynamic fracture amplifies floating-point differences; the medium-beam comparison of
     # the whole catalogue is in test_reproducibility.py)
     from eild_lmp.ae.analysis import AEAnalysis
 
     e1 = AEAnalysis(small_run, lam=3.0).run().results.events
-    e2 = AEAnalysis(tmp_path / "np2", lam=3.0).run().results.events
+    e2 = AEAnalysis(np2, lam=3.0).run().results.events
     n1, n2 = int(e1["pre_peak"].sum()), int(e2["pre_peak"].sum())
     assert n1 > 5 and abs(n2 - n1) <= 0.1 * n1
 
 
-def test_the_bar_ends_at_100_percent_and_a_pipe_gets_no_redraws(tmp_path):
+def test_the_bar_ends_at_100_percent_and_a_pipe_gets_no_redraws(tmp_path, small_run_piped):
     forced = run_cli("run", SMALL_SCENE, "--out", tmp_path / "bar", "--progress")
     last = [line for line in forced.stderr.replace("\r", "\n").splitlines() if "step" in line and "%" in line][-1]
     steps = json.loads((tmp_path / "bar" / "summary.json").read_text())["steps"]
     assert "100%" in last and f"{steps}/{steps}" in last, last
-    piped = run_cli("run", SMALL_SCENE, "--out", tmp_path / "piped")  # stderr is a pipe: no bar
+    piped = small_run_piped[1]  # the session's run: stderr is a pipe, no flag: no bar
     assert "\r" not in piped.stderr and "step/s" not in piped.stderr and "%|" not in piped.stderr, piped.stderr
