@@ -130,10 +130,13 @@ def run_batch(scene_files: Sequence[str | Path], out: str | Path, ranks_per_case
     Raises
     ------
     InputError
-        Two scene files with one stem, or a scene that does not validate.
+        Two scene files with one stem, a scene that does not validate, or a checkpoint
+        interval that is not a multiple of the grain.
     """
+    from eild_lmp.run.runner import check_checkpoint_interval
     from eild_lmp.scene import load_scene
 
+    check_checkpoint_interval(checkpoint_every)
     files = [Path(f) for f in scene_files]
     stems = [f.stem for f in files]
     twice = sorted({s for s in stems if stems.count(s) > 1})

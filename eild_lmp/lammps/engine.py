@@ -253,8 +253,9 @@ class Engine:
 
                 sig, at = self.interrupted
                 self.request_abort(f"interrupted by {signal.Signals(sig).name} at step {at}")
-                if step == at or not self._checkpointing:
-                    return
+                if not self._checkpointing:
+                    return    # a run stopped at the signal: this step's hook is not needed
+                # with checkpoints the step's reporters still run: the checkpoint follows this step
             self._dispatch(int(step))
         except BaseException as err:  # a ctypes callback cannot raise: stop the run instead
             self._error = err

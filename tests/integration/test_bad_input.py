@@ -194,6 +194,7 @@ def test_existing_output_is_never_overwritten(tmp_path, capsys, existing_run):
     (["plot-heterogeneity", "--shapes", "2,-1", "--out", "{tmp}/h"], "--shapes"),
     (["batch", SMALL_SCENE, SMALL_SCENE, "--out", "{tmp}/b"], "two scene files share the name"),
     (["batch", SMALL_SCENE, "{tmp}/none.toml", "--out", "{tmp}/b"], "scene file not found"),
+    (["batch", SMALL_SCENE, "--out", "{tmp}/b", "--checkpoint-every", "1500"], "checkpoint-every"),
     (["study", SMALL_SCENE.parent / "paper_study.toml", "--out", "{tmp}/s", "--scale", "2"], "--scale"),
 ])
 def test_bad_arguments(tmp_path, capsys, args, expect):
