@@ -263,10 +263,9 @@ class ValidityConfig(_Section):
 #: shapes each accepts
 TEST_SHAPES: dict[str, tuple[str, ...]] = {name: cls.specimen_shapes for name, cls in TESTS.items()}
 #: [loading] keys that belong to some tests only (the others refuse them), and those tests
-TEST_ONLY_KEYS: dict[str, tuple[str, ...]] = {}
-for _name, _cls in TESTS.items():
-    for _k in _cls.own_keys:
-        TEST_ONLY_KEYS[_k] = TEST_ONLY_KEYS.get(_k, ()) + (_name,)
+TEST_ONLY_KEYS: dict[str, tuple[str, ...]] = {
+    k: tuple(name for name, cls in TESTS.items() if k in cls.own_keys)
+    for k in dict.fromkeys(k for cls in TESTS.values() for k in cls.own_keys)}
 
 
 class LoadingConfig(_Section):
