@@ -86,6 +86,7 @@ class Engine:
         #: next multiple of the checkpoint grain, so that a last checkpoint can be written there
         self._halt_at: int | None = None
         self._checkpointing = False
+        self._hook_every: int | None = None    # the Python hook's interval, once installed
         #: the step of the checkpoint written when the run was interrupted, or None
         self.final_checkpoint: int | None = None
         self.stop_reason: str | None = None
@@ -341,7 +342,7 @@ class Engine:
         self._install()
         # the hook and the halt check must both fall on the grain's steps; else stop at the signal
         self._checkpointing = (bool(checkpoint_every) and checkpoint_dir is not None
-                               and CHECKPOINT_GRAIN % getattr(self, "_hook_every", CHECKPOINT_GRAIN + 1) == 0
+                               and self._hook_every is not None and CHECKPOINT_GRAIN % self._hook_every == 0
                                and CHECKPOINT_GRAIN % self.plan.record_every == 0)
         for r in self.reporters:
             r.start(self)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, value_formatter
 from eild_lmp.loadings.platens import Platens, distance_to_platens, held_end_lines, place_platens, platen_lines
 
 
@@ -107,21 +107,7 @@ class Brazilian(LoadingTest):
     def deck_section(self, specimen, plan) -> str:
         if not plan.geometry.jaw_arc_deg:
             return platen_lines(plan) + "variable        none equal 0\n"
-        if plan.geometry.lateral == "fixed":    # the deck as it was before lateral existed, to the byte
-            v = _g(plan.piston_velocity)
-            return f"""\
-# ---- the upper jaw moves down at {plan.piston_velocity} m/s from step 0, the lower one is held
-variable        pz equal -{v}*step*dt
-fix             hold jaw_lo move linear 0.0 0.0 0.0
-fix             push jaw_hi move linear 0.0 0.0 -{v}
-# load = the disc's push on the upper jaw (compression positive); reaction = its push on the lower one
-compute         f_hi jaw_hi reduce sum fz
-compute         f_lo jaw_lo reduce sum fz
-variable        pload equal c_f_hi
-variable        react equal -c_f_lo
-variable        none equal 0
-"""
-        return held_end_lines(plan, "jaw", "free", "jaw") + "variable        none equal 0\n"
+        return held_end_lines(plan, "jaw", plan.geometry.lateral, "jaw", body="disc") + "variable        none equal 0\n"
 
     def record_columns(self, plan) -> tuple[str, str]:
         return " v_react v_none", " reaction_N unused"

@@ -95,7 +95,7 @@ variable        react equal -f_w_bot[3]
 """
 
 
-def held_end_lines(plan, group: str, lateral: str, what: str) -> str:
+def held_end_lines(plan, group: str, lateral: str, what: str, body: str = "specimen") -> str:
     """Two groups of end spheres (``{group}_lo``, ``{group}_hi``) driven along z: ``v_pz``, ``v_pload``, ``v_react``.
 
     The upper one moves down at the piston speed from step 0, the lower one is held. With
@@ -108,11 +108,11 @@ def held_end_lines(plan, group: str, lateral: str, what: str) -> str:
     v = _g(plan.piston_velocity)
     if lateral == "fixed":
         return f"""\
-# ---- the upper {what} moves down at {plan.piston_velocity} m/s from step 0, the lower one is held; both held across the load
+# ---- the upper {what} moves down at {plan.piston_velocity} m/s from step 0, the lower one is held
 variable        pz equal -{v}*step*dt
 fix             hold {group}_lo move linear 0.0 0.0 0.0
 fix             push {group}_hi move linear 0.0 0.0 -{v}
-# load = the specimen's push on the upper {what} (compression positive); reaction = its push on the lower one
+# load = the {body}'s push on the upper {what} (compression positive); reaction = its push on the lower one
 compute         f_hi {group}_hi reduce sum fz
 compute         f_lo {group}_lo reduce sum fz
 variable        pload equal c_f_hi
@@ -126,7 +126,7 @@ velocity        {group}_lo set NULL NULL 0.0
 velocity        {group}_hi set NULL NULL -{v}
 fix             hold {group}_lo setforce NULL NULL 0.0
 fix             push {group}_hi setforce NULL NULL 0.0
-# load = the z force taken off the upper {what} (the specimen's push, compression positive); reaction = the lower one's
+# load = the z force taken off the upper {what} (the {body}'s push, compression positive); reaction = the lower one's
 variable        pload equal f_push[3]
 variable        react equal -f_hold[3]
 """
