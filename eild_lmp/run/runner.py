@@ -28,6 +28,7 @@ from eild_lmp.plan import RunPlan, elastic_zone_bonds, make_plan
 from eild_lmp.ae.live.online import OnlineAE
 from eild_lmp.ae.live.online_plugin import PluginOnlineAE
 from eild_lmp.ae.live.recorder import AERecorder
+from eild_lmp.ae.live.recorder_plugin import PluginAERecorder
 from eild_lmp.lammps.reporters import (
     BreakLog,
     ElasticZoneMonitor,
@@ -407,7 +408,9 @@ def _reporters(run: _Run, progress: bool | None, guard_every: int) -> dict:
     law = plan.law
     recorder = online = monitor = None
     if plan.ae_enabled and plan.ae_mode == "record":
-        recorder = AERecorder(specimen, plan.ae_lambda_max, plan.ae_window_steps, run.rd.ae)
+        # with jcfpm the plugin samples the energies: Python works only when the watched set changes
+        sampler = PluginAERecorder if law.energy_sums == "plugin" else AERecorder
+        recorder = sampler(specimen, plan.ae_lambda_max, plan.ae_window_steps, run.rd.ae)
     elif plan.ae_enabled:
         # with jcfpm the plugin sums the energies: Python works only at the steps with breaks
         detector = PluginOnlineAE if law.energy_sums == "plugin" else OnlineAE

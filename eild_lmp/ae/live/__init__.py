@@ -8,7 +8,8 @@ import lazy_loader as _lazy
 __getattr__, __dir__, __all__ = _lazy.attach(
     __name__,
     submod_attrs={
-        "recorder": ["AERecorder"],
+        "recorder": ["AERecorder", "Recording"],
+        "recorder_plugin": ["PluginAERecorder"],
         "online": ["OnlineAE"],
         "online_plugin": ["PluginOnlineAE"],
         "neighbourhoods": ["BreakNeighbourhoods"],

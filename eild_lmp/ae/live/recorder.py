@@ -46,8 +46,12 @@ class _Group:
     bonds: set[int] = field(default_factory=set)
 
 
-class AERecorder(Reporter):
-    """Reporter recording break neighbourhoods and windowed strain energies.
+class Recording(Reporter):
+    """What every AE recorder shares: the recording groups, the nearby rows, the chunks.
+
+    The subclasses differ in who samples the energies: :class:`AERecorder`
+    probes them from Python at every step, :class:`~eild_lmp.ae.live.recorder_plugin.PluginAERecorder`
+    has the plugin record them in C++.
 
     Parameters
     ----------
@@ -57,26 +61,29 @@ class AERecorder(Reporter):
         Largest lambda the analyzer may be asked for.
     window_steps
         Steps a recording group stays open after its last break.
+    directory
+        Where the chunks go (``RUN_DIR/ae``; None: nothing is written).
     """
 
-    every = 1
+    #: steps between energy chunks
+    flush_every = 2000
+
+    @property
+    def name(self) -> str:
+        # one checkpoint key for both samplers: a run resumes with either
+        return "AERecorder"
 
     def __init__(self, specimen, lambda_max: float, window_steps: int, directory: Path | None = None):
-        b = specimen.bonds
         self.lam = float(lambda_max)
         self.window = int(window_steps)
         self.near = BreakNeighbourhoods(specimen, lambda_max)
         self.radius_sum = self.near.radius_sum
         self.groups: list[_Group] = []
         self.watched = np.empty(0, np.int64)
-        self._is_watched = np.zeros(len(b), bool)
         self._near: list[np.ndarray] = []
-        self._buf: list[tuple[int, np.ndarray, np.ndarray]] = []  # step, bonds, energies (this rank)
-        self.samples = 0  # on this rank
         self.samples_written = 0  # all ranks, counted on rank 0
         self.probed_steps = 0
         self.directory = Path(directory) if directory is not None else None
-        self.flush_every = 2000
         self._chunks = 0
         self._last_set: np.ndarray | None = None
 
@@ -109,38 +116,19 @@ class AERecorder(Reporter):
         else:
             w = np.empty(0, np.int64)
         if not np.array_equal(w, self.watched):
-            self._is_watched[self.watched] = False
-            self._is_watched[w] = True
+            self._watch_changed(self.watched, w)
             self.watched = w
 
-    def watch(self, eng: Engine, step: int) -> np.ndarray:
-        if self.groups and min(g.close for g in self.groups) < step:
-            self._update_watch(step)
-        return self.watched
-
-    def on_states(self, eng: Engine, step: int, states: BondStates) -> None:
-        if not len(self.watched) or not len(states):
-            return
-        keep = self._is_watched[states.bond_id]
-        if keep.any():
-            b, e = states.bond_id[keep], states.energy[keep]
-            order = np.argsort(b, kind="stable")
-            self._buf.append((step, b[order], e[order]))
-            self.samples += int(keep.sum())
-        self.probed_steps += 1
-
-    def on_step(self, eng: Engine, step: int) -> None:
-        # collective: every rank reaches the same steps
-        if self.directory is not None and step % self.flush_every == 0 and step > 0:
-            self.flush(eng)
+    def _watch_changed(self, old: np.ndarray, new: np.ndarray) -> None:
+        """The watched set goes from ``old`` to ``new`` (sorted bond ids)."""
 
     # ------------------------------------------------------------------ output
     def start(self, eng: Engine) -> None:
         if self.directory is not None and eng.rank == 0:
             self.directory.mkdir(parents=True, exist_ok=True)
 
-    def flush(self, eng: Engine) -> None:
-        """Write the buffered energy samples of all ranks as one chunk (collective).
+    def _write_chunk(self, samples) -> None:
+        """Write one chunk from ``(step, bonds, energies)`` in step order (rank 0).
 
         Chunk format (``ae/energy_NNNNN.npz``): ``step`` (int32, sampled steps),
         ``set_index`` (int32, for each step the index of its bond set),
@@ -149,31 +137,17 @@ class AERecorder(Reporter):
         changes only when recording groups open or close, so this costs about
         8 bytes per sample.
         """
-        buf = self._buf
-        self._buf = []
-        parts = eng.comm.gather(buf, root=0) if eng.size > 1 else [buf]
-        if eng.rank != 0:
-            return
-        by_step: dict[int, list] = {}
-        for part in parts:
-            for step, b, e in part:
-                by_step.setdefault(step, []).append((b, e))
-        if not by_step:
-            return
         steps, set_idx, sets, energy = [], [], [], []
         self._last_set = None  # every chunk holds its own sets: it can be read alone
-        for step in sorted(by_step):
-            pieces = by_step[step]
-            b = np.concatenate([p[0] for p in pieces])
-            e = np.concatenate([p[1] for p in pieces])
-            b, first = np.unique(b, return_index=True)  # ghost copies under MPI
-            e = e[first]
+        for step, b, e in samples:
             if self._last_set is None or not np.array_equal(b, self._last_set):
                 sets.append(b.astype(np.int32))
                 self._last_set = b
             steps.append(step)
             set_idx.append(len(sets) - 1)
             energy.append(e)
+        if not steps:
+            return
         offsets = np.concatenate([[0], np.cumsum([len(x) for x in sets])])
         from eild_lmp._io import atomic_write
 
@@ -185,14 +159,22 @@ class AERecorder(Reporter):
         atomic_write(path, lambda tmp: _savez(tmp, **arrays))
         self._chunks += 1
 
+    def flush(self, eng: Engine) -> None:
+        """Write the energies sampled since the last chunk as one chunk (collective)."""
+        raise NotImplementedError
+
     def finish(self, eng: Engine) -> None:
         if self.directory is not None:
             self.flush(eng)
 
+    def _probed_total(self, eng: Engine) -> int:
+        """Steps probed, summed over ranks (collective)."""
+        return eng.comm.allreduce(self.probed_steps) if eng.size > 1 else self.probed_steps
+
     def checkpoint(self, eng: Engine):
         """Flush the samples and return the state (rank 0: with every rank's nearby rows)."""
         self.flush(eng)
-        probed = eng.comm.allreduce(self.probed_steps) if eng.size > 1 else self.probed_steps
+        probed = self._probed_total(eng)
         if eng.rank != 0:
             return None
         return {"groups": self.groups, "watched": self.watched, "near": list(self._near),
@@ -201,9 +183,8 @@ class AERecorder(Reporter):
 
     def restore(self, eng: Engine, state) -> None:
         self.groups = state["groups"]
-        self.watched = np.asarray(state["watched"], np.int64)
-        self._is_watched[:] = False
-        self._is_watched[self.watched] = True
+        old, self.watched = self.watched, np.asarray(state["watched"], np.int64)
+        self._watch_changed(old, self.watched)
         self._near = list(state["near"]) if eng.rank == 0 else []
         self._chunks = state["chunks"]
         self.samples_written = state["samples_written"] if eng.rank == 0 else 0
@@ -239,3 +220,64 @@ class AERecorder(Reporter):
         }
         write_json(directory / "recording.json", info)
         return info
+
+
+class AERecorder(Recording):
+    """Reporter recording break neighbourhoods and windowed strain energies, sampled from Python.
+
+    Every step a recording group is open, the engine probes the watched bonds
+    (``compute bond/local``) and the recorder keeps their energies. Parameters
+    as :class:`Recording`.
+    """
+
+    every = 1
+
+    def __init__(self, specimen, lambda_max: float, window_steps: int, directory: Path | None = None):
+        super().__init__(specimen, lambda_max, window_steps, directory)
+        self._is_watched = np.zeros(len(specimen.bonds), bool)
+        self._buf: list[tuple[int, np.ndarray, np.ndarray]] = []  # step, bonds, energies (this rank)
+
+    def _watch_changed(self, old: np.ndarray, new: np.ndarray) -> None:
+        self._is_watched[old] = False
+        self._is_watched[new] = True
+
+    def watch(self, eng: Engine, step: int) -> np.ndarray:
+        if self.groups and min(g.close for g in self.groups) < step:
+            self._update_watch(step)
+        return self.watched
+
+    def on_states(self, eng: Engine, step: int, states: BondStates) -> None:
+        if not len(self.watched) or not len(states):
+            return
+        keep = self._is_watched[states.bond_id]
+        if keep.any():
+            b, e = states.bond_id[keep], states.energy[keep]
+            order = np.argsort(b, kind="stable")
+            self._buf.append((step, b[order], e[order]))
+        self.probed_steps += 1
+
+    def on_step(self, eng: Engine, step: int) -> None:
+        # collective: every rank reaches the same steps
+        if self.directory is not None and step % self.flush_every == 0 and step > 0:
+            self.flush(eng)
+
+    def flush(self, eng: Engine) -> None:
+        buf = self._buf
+        self._buf = []
+        parts = eng.comm.gather(buf, root=0) if eng.size > 1 else [buf]
+        if eng.rank != 0:
+            return
+        by_step: dict[int, list] = {}
+        for part in parts:
+            for step, b, e in part:
+                by_step.setdefault(step, []).append((b, e))
+
+        def samples():
+            for step in sorted(by_step):
+                pieces = by_step[step]
+                b = np.concatenate([p[0] for p in pieces])
+                e = np.concatenate([p[1] for p in pieces])
+                b, first = np.unique(b, return_index=True)  # ghost copies under MPI
+                yield step, b, e[first]
+
+        self._write_chunk(samples())

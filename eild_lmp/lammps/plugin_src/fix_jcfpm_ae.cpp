@@ -31,6 +31,16 @@
    with breaks, after the break log has collected them: the Python side then
    needs no hook at the other steps.
 
+   The same fix records, for `[ae] mode = "record"`, the strain energy of
+   every bond of a set at every step (eild_lmp/ae/live/recorder_plugin.py):
+   Python sets the set at the steps where recording groups open or close
+   (and asks to be called at the step the next group closes, breaks or not),
+   the fix appends the energies to a buffer at the end of each step, and
+   Python takes the buffer when it writes a chunk. Each rank records the
+   bonds its bond list holds and NaN for the others; each energy is the
+   value compute bond/local reports for the bond (BondJCFpm::single), so the
+   recorded chunks are the ones the Python recorder writes, bit for bit.
+
    Bond ids: bond_style jcfpm decks give each bond its own type, type = id + 1. */
 
 #include "fix_jcfpm_ae.h"
@@ -57,7 +67,7 @@ using namespace FixConst;
 static constexpr double NaN = std::numeric_limits<double>::quiet_NaN();
 
 FixJCFpmAE::FixJCFpmAE(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), nevaluated(0), max_watched(0), seconds(0.0), map_calls(-1), state(nullptr), bond(nullptr), breaks(nullptr), nbonds(0)
+    Fix(lmp, narg, arg), nevaluated(0), rec_probed(0), max_watched(0), seconds(0.0), map_calls(-1), state(nullptr), bond(nullptr), breaks(nullptr), nbonds(0)
 {
   if (narg != 3) error->all(FLERR, "Illegal fix JCFPM/AE command: expected fix ID group JCFPM/AE");
   nevery = 1;
@@ -67,6 +77,7 @@ FixJCFpmAE::FixJCFpmAE(LAMMPS *lmp, int narg, char **arg) :
   pos.assign(nbonds, -1);
   last_e.assign(nbonds, NaN);
   frozen.assign(nbonds, NaN);
+  rec_set_offsets.assign(1, 0);
 }
 
 int FixJCFpmAE::setmask()
@@ -254,11 +265,74 @@ void FixJCFpmAE::post_force(int /*vflag*/)
   if (!trigger) return;
   int mine = breaks->size_local_rows, all = 0;
   MPI_Allreduce(&mine, &all, 1, MPI_INT, MPI_SUM, world);
-  if (all > 0) trigger(trigger_ctx, update->ntimestep);
+  if (all > 0 || update->ntimestep == rec_wake) trigger(trigger_ctx, update->ntimestep);
+}
+
+int FixJCFpmAE::record_set(const int *bonds, int n, bigint wake)
+{
+  if (n < 0 || !valid(bonds, n)) return -2;
+  for (int k = 1; k < n; k++)
+    if (bonds[k] <= bonds[k - 1]) return -2;    // sorted and distinct, as the chunks' sets
+  if (rec_set.size() != (size_t) n || !std::equal(bonds, bonds + n, rec_set.begin())) {
+    rec_set.assign(bonds, bonds + n);
+    rec_set_new = true;
+  }
+  rec_wake = wake;
+  return 0;
+}
+
+void FixJCFpmAE::record()
+{
+  if (map_calls != neighbor->ncalls) map_bonds();
+  if (rec_set_new || rec_set_offsets.size() == 1) {
+    rec_sets.insert(rec_sets.end(), rec_set.begin(), rec_set.end());
+    rec_set_offsets.push_back((int) rec_sets.size());
+    rec_set_new = false;
+  }
+  rec_steps.push_back(update->ntimestep);
+  rec_set_index.push_back((int) rec_set_offsets.size() - 2);
+  for (int b : rec_set) {
+    const int n = owned[b];
+    rec_energy.push_back(n < 0 ? NaN : bond->energy(neighbor->bondlist[n][2], state->slot(n)));
+  }
+  rec_probed++;
+  rec_last = update->ntimestep;
+}
+
+int FixJCFpmAE::record_sizes(int now, double *out)
+{
+  // a chunk written inside a step's hook holds that step, as the Python recorder's does
+  if (now && !rec_set.empty() && rec_last != update->ntimestep) record();
+  out[0] = (double) rec_steps.size();
+  out[1] = (double) rec_energy.size();
+  out[2] = (double) rec_sets.size();
+  out[3] = (double) rec_set_offsets.size();
+  out[4] = (double) rec_probed;
+  return 0;
+}
+
+int FixJCFpmAE::record_take(int64_t *steps, int *set_index, int *sets, int *set_offsets, double *energy)
+{
+  std::copy(rec_steps.begin(), rec_steps.end(), steps);
+  std::copy(rec_set_index.begin(), rec_set_index.end(), set_index);
+  std::copy(rec_sets.begin(), rec_sets.end(), sets);
+  std::copy(rec_set_offsets.begin(), rec_set_offsets.end(), set_offsets);
+  std::copy(rec_energy.begin(), rec_energy.end(), energy);
+  rec_steps.clear();
+  rec_set_index.clear();
+  rec_sets.clear();
+  rec_set_offsets.assign(1, 0);
+  rec_energy.clear();
+  return 0;
 }
 
 void FixJCFpmAE::end_of_step()
 {
+  if (!rec_set.empty() && rec_last != update->ntimestep) {
+    const double t0 = MPI_Wtime();
+    record();
+    seconds += MPI_Wtime() - t0;
+  }
   bool any = false;
   for (const auto &s : slots) any = any || !s.closed;
   if (!any) return;    // nothing open: no work and no communication (the same on every rank)
@@ -326,6 +400,8 @@ double FixJCFpmAE::memory_usage()
   bytes += (double) ((watched.size() + count.size() + pos.size()) * sizeof(int) +
                      (e_mine.size() + e_all.size()) * sizeof(double));
   for (const auto &s : slots) bytes += (double) s.members.size() * sizeof(int);
+  bytes += (double) ((rec_set.size() + rec_set_index.size() + rec_sets.size() + rec_set_offsets.size()) * sizeof(int) +
+                     rec_steps.size() * sizeof(bigint) + rec_energy.size() * sizeof(double));
   return bytes;
 }
 
@@ -428,5 +504,24 @@ int eild_ae_set_energies(void *handle, const char *id, const int *bonds, int n, 
 {
   FixJCFpmAE *f = ae_fix(handle, id);
   return f ? f->set_energies(bonds, n, last, frozen) : -1;
+}
+
+int eild_ae_record_set(void *handle, const char *id, const int *bonds, int n, int64_t wake)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->record_set(bonds, n, (bigint) wake) : -1;
+}
+
+int eild_ae_record_sizes(void *handle, const char *id, int now, double *out)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->record_sizes(now, out) : -1;
+}
+
+int eild_ae_record_take(void *handle, const char *id, int64_t *steps, int *set_index, int *sets, int *set_offsets,
+                        double *energy)
+{
+  FixJCFpmAE *f = ae_fix(handle, id);
+  return f ? f->record_take(steps, set_index, sets, set_offsets, energy) : -1;
 }
 }

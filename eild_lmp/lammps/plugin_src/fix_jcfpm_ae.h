@@ -4,6 +4,7 @@
 
 #include "fix.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace LAMMPS_NS {
@@ -31,6 +32,11 @@ class FixJCFpmAE : public Fix {
   int energies(const int *bonds, int n, double *last, double *frozen) const;
   int set_energies(const int *bonds, int n, const double *last, const double *frozen);
   int n_open() const;
+  // recording (`[ae] mode = "record"`): the strain energy of every bond of a set at every
+  // step, buffered here until Python takes it (eild_lmp/ae/live/recorder_plugin.py)
+  int record_set(const int *bonds, int n, bigint wake);
+  int record_sizes(int now, double *out);
+  int record_take(int64_t *steps, int *set_index, int *sets, int *set_offsets, double *energy);
   // called at every step with breaks (on every rank, after the break log's post_force)
   typedef void (*Trigger)(void *ctx, bigint step);
   void set_trigger(Trigger f, void *ctx)
@@ -39,6 +45,7 @@ class FixJCFpmAE : public Fix {
     trigger_ctx = ctx;
   }
   bigint nevaluated;    // steps at which events were evaluated
+  bigint rec_probed;    // steps recorded (the same on every rank)
   int max_watched;      // most bonds watched at one step
   double seconds;       // wall time spent in end_of_step on this rank
 
@@ -70,6 +77,17 @@ class FixJCFpmAE : public Fix {
   Trigger trigger = nullptr;
   void *trigger_ctx = nullptr;
   int nbonds;
+
+  // the recorded set (sorted bond ids), the step at which Python asked to be called even
+  // without breaks (a recording group closes), the last recorded step, and the buffer: per
+  // step its set's index and one energy per member (NaN where another rank holds the bond)
+  std::vector<int> rec_set;
+  bigint rec_wake = -1, rec_last = -1;
+  bool rec_set_new = false;
+  std::vector<bigint> rec_steps;
+  std::vector<int> rec_set_index, rec_sets, rec_set_offsets;
+  std::vector<double> rec_energy;
+  void record();
 
   Slot *find(int number);
   static void values_of(const Slot &s, double *v);
