@@ -88,6 +88,8 @@ class PluginAERecorder(Recording):
         super().__init__(specimen, lambda_max, window_steps, directory)
         self.fix: RecordingFix | None = None
         self._pushed: tuple[np.ndarray, int] | None = None
+        self._next_close: int | None = None  # the earliest close of an open group
+        self._stale = True  # the groups changed since the last push
         self._next_flush = self.flush_every
         self._probed_base = 0  # steps recorded before a resume
 
@@ -111,23 +113,31 @@ class PluginAERecorder(Recording):
 
     def _push(self, step: int) -> None:
         # the next step Python must see without a break: a group's close, or a chunk boundary
+        self._next_close = min(g.close for g in self.groups) if self.groups else None
         wake = self._next_flush if self.directory is not None else -1
-        if self.groups:
-            close = min(g.close for g in self.groups) + 1
-            wake = close if wake < 0 else min(wake, close)
+        if self._next_close is not None:
+            wake = self._next_close + 1 if wake < 0 else min(wake, self._next_close + 1)
         if self._pushed is None or self._pushed[1] != wake or not np.array_equal(self._pushed[0], self.watched):
             self.fix.record_set(self.watched, wake)
             self._pushed = (self.watched, wake)
+        self._stale = False
+
+    def on_breaks(self, eng: Engine, step: int, breaks) -> None:
+        super().on_breaks(eng, step, breaks)
+        self._stale = True
 
     def on_step(self, eng: Engine, step: int) -> None:
         # collective: every rank reaches the same steps. As the Python recorder: a group is
-        # recorded up to its close step and dropped at the step after
-        if self.groups and min(g.close for g in self.groups) < step:
+        # recorded up to its close step and dropped at the step after. Most calls (the engine's
+        # interval) find nothing to do
+        if self._next_close is not None and self._next_close < step:
             self._update_watch(step)
+            self._stale = True
         due = self.directory is not None and step >= self._next_flush
         if due:
             self._next_flush = (step // self.flush_every + 1) * self.flush_every
-        self._push(step)
+        if self._stale or due:
+            self._push(step)
         if due:  # after the push: the chunk holds this step, sampled with this step's set
             self._flush(eng, now=True)
 
@@ -166,6 +176,7 @@ class PluginAERecorder(Recording):
         super().restore(eng, state)
         self._probed_base = state["probed_steps"]  # every rank: each counts the steps itself
         self._pushed = None  # start() hands the set to the fix
+        self._stale = True
 
 
 __all__ = ["PluginAERecorder", "RecordingFix"]
