@@ -3,7 +3,7 @@ VENV ?= .venv
 PYTHON ?= python3
 BIN = $(VENV)/bin
 
-.PHONY: setup demo test test-unit test-all docs clean
+.PHONY: setup demo test test-unit test-slow test-all docs clean
 
 # the jcfpm plugin is compiled at install: reinstall when its sources change
 $(BIN)/.installed: pyproject.toml setup.py $(wildcard eild_lmp/lammps/plugin_src/*.cpp eild_lmp/lammps/plugin_src/*.h)
@@ -26,7 +26,11 @@ test: setup
 test-unit: setup
 	$(BIN)/python -m pytest -q tests/unit
 
-# also the long runs behind the `slow` marker
+# only the long runs behind the `slow` marker (CI runs them after `make test`)
+test-slow: setup
+	$(BIN)/python -m pytest -q -m slow
+
+# both: the default suite and the long runs
 test-all: setup
 	$(BIN)/python -m pytest -q -m "slow or not slow"
 

@@ -100,6 +100,7 @@ def test_b_values_need_enough_events(analysed):
     assert proc.returncode == 2 and "--b-min-events" in proc.stderr
 
 
+@pytest.mark.slow
 def test_figures_off_then_drawn_later(online_run, tmp_path):
     """[output] figures = false changes no result and draws nothing; `eild-lmp plot` draws them afterwards."""
     from ..conftest import scene_variant

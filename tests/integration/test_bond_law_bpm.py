@@ -16,6 +16,7 @@ def test_pull_apart_breaks_at_fn_max():
     assert r.fs_before == pytest.approx(0.0, abs=1e-9)
 
 
+@pytest.mark.slow
 def test_pure_shear_breaks_at_the_mohr_coulomb_limit():
     # Fn = 0: Mohr-Coulomb gives |Fs| = c A = Fs_max
     r = pair_break("shear", fn_max=FN_MAX, fs_max=FS_MAX)
@@ -24,6 +25,7 @@ def test_pure_shear_breaks_at_the_mohr_coulomb_limit():
     assert r.fs_before == pytest.approx(FS_MAX, rel=5e-3)
 
 
+@pytest.mark.slow
 def test_compression_shear_shows_the_documented_deviation():
     # bpm/rotational: |Fs| >= Fcs (1 + |Fr|/Fcr), not Fs_max + |Fn| tan(phi) (docs/bond_laws.md)
     r = pair_break("compression_shear", fn_max=FN_MAX, fs_max=FS_MAX, compression=1e-6)

@@ -2,11 +2,13 @@
 
 import numpy as np
 import pandas as pd
+import pytest
 
 from eild_lmp.lammps import runtime as rt
 from eild_lmp.model.bpm_force import elastic_state
 
 
+@pytest.mark.slow
 def test_matches_lammps_on_a_loaded_beam(small_bpm_run, tmp_path):
     small_run = small_bpm_run
     bonds = pd.read_csv(small_run / "bonds.csv")

@@ -52,6 +52,7 @@ def _cases(out):
     return sorted(p.name for p in (out / "cases").iterdir())
 
 
+@pytest.mark.slow
 @pytest.mark.mpi
 def test_tiny_calibration_end_to_end(tmp_path):
     from eild_lmp.scene import load_scene
@@ -86,6 +87,7 @@ def test_tiny_calibration_end_to_end(tmp_path):
     assert proc.returncode == 2 and "another calibration" in proc.stderr
 
 
+@pytest.mark.slow
 def test_a_killed_calibration_resumes(tmp_path):
     out = tmp_path / "cal"
     cal = _write(tmp_path, 3)

@@ -47,8 +47,9 @@ def _run_and_kill(scene, out, kill_after=KILL_AFTER, timeout=120.0, ranks=1):
             proc.wait()
 
 
-@pytest.mark.parametrize("law,ae_mode,ranks", [("jcfpm", "record", 1), ("bpm_rotational", "record", 1),
-                                               ("jcfpm", "online", 1),
+@pytest.mark.parametrize("law,ae_mode,ranks", [("jcfpm", "record", 1),
+                                               pytest.param("bpm_rotational", "record", 1, marks=pytest.mark.slow),
+                                               pytest.param("jcfpm", "online", 1, marks=pytest.mark.slow),
                                                pytest.param("jcfpm", "online", 2, marks=pytest.mark.mpi)])
 def test_killed_run_resumes_to_identical_outputs(tmp_path, request, law, ae_mode, ranks):
     if law == "jcfpm":

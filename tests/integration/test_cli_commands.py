@@ -15,6 +15,7 @@ ROOT = Path(__file__).resolve().parents[2]
 SCENES = sorted(p.parent for p in (SHARED / "replay").glob("*/replay.npz")) if SHARED.is_dir() else []
 
 
+@pytest.mark.slow
 def test_gravel_photograph_end_to_end(tmp_path):
     from skimage import data, io
 

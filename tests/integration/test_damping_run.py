@@ -18,6 +18,7 @@ def _run(tmp_path, scene_dict, name, **solver):
     return tmp_path / name
 
 
+@pytest.mark.slow
 def test_predicted_damping_is_inert_at_zero_and_acts_at_point_two(tmp_path, scene_dict, small_run):
     # at gamma 0 both fixes multiply every force by 1: the runs must be the same bit for bit
     a = _run(tmp_path, scene_dict, "half0", damping=0.0, damping_velocity="half_step")

@@ -118,6 +118,7 @@ def test_capped_ends_load_a_rough_ended_cylinder_over_its_whole_section(tmp_path
     assert 0.0 < s["poisson_ratio"] < 0.5
 
 
+@pytest.mark.slow
 def test_grips_resume_after_a_kill(tmp_path):
     scene = small_scene(tmp_path, "direct_tension")
     ref = tmp_path / "ref"
@@ -143,6 +144,7 @@ def test_bad_lab_geometry_is_refused_before_any_file(tmp_path):
     assert not (tmp_path / "y").exists()
 
 
+@pytest.mark.slow
 @pytest.mark.mpi
 def test_ucs_on_two_ranks(tmp_path, lab_runs):
     out = tmp_path / "ucs2"

@@ -29,6 +29,7 @@ def _execute(name: str, env: dict, tmp_path):
     return nb, outputs
 
 
+@pytest.mark.slow
 def test_run_overview(small_run, tmp_path):
     nb, outputs = _execute("run_overview.ipynb", {"EILD_RUN": small_run}, tmp_path)
     images = [o for o in outputs if "image/png" in o.get("data", {})]
@@ -37,6 +38,7 @@ def test_run_overview(small_run, tmp_path):
     assert "events from" in text and "Aki b" in text
 
 
+@pytest.mark.slow
 def test_study_figures(quick_study, tmp_path):
     out, _ = quick_study
     nb, outputs = _execute("study_figures.ipynb", {"EILD_STUDY": out}, tmp_path)
@@ -54,6 +56,7 @@ def test_trajectory(quick_study, tmp_path):
     assert "spheres" in text and "particles.pvd" in text
 
 
+@pytest.mark.slow
 def test_tutorial_runs_a_scene_from_python(tmp_path):
     nb, outputs = _execute("tutorial.ipynb", {"EILD_TUTORIAL_DIR": tmp_path / "runs"}, tmp_path)
     images = [o for o in outputs if "image/png" in o.get("data", {})]

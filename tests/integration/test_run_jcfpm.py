@@ -50,6 +50,7 @@ def test_bit_identical_on_one_rank(small_run, tmp_path):
         assert (tmp_path / "again" / f).read_bytes() == (small_run / f).read_bytes(), f
 
 
+@pytest.mark.slow
 @pytest.mark.mpi
 def test_two_ranks_agree(small_run, small_run_np2, tmp_path):
     """Two ranks sum the forces in another order: the run must be one more member of the

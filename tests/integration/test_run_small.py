@@ -81,6 +81,7 @@ def test_bpm_break_states(small_bpm_run):
     assert ((br["mode"] == "tensile") == tensile).all()
 
 
+@pytest.mark.slow
 @pytest.mark.mpi
 def test_bpm_one_and_two_ranks_agree(small_bpm_run, tmp_path):
     scene = tmp_path / "small_bpm.toml"

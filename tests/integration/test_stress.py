@@ -7,7 +7,7 @@ import pytest
 
 from ..conftest import run_cli, scene_variant
 
-pytestmark = pytest.mark.mpi    # the cases run as one batch under mpirun -np 2
+pytestmark = [pytest.mark.mpi, pytest.mark.slow]    # the cases run as one batch under mpirun -np 2
 
 GAMMA_LIMIT = (1.125 + 1.875) / 1.875
 

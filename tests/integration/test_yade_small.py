@@ -19,7 +19,7 @@ from eild_lmp.lammps import plugin as jcfpm_plugin
 
 from ..conftest import INPUTS, SHARED, requires_shared, run_cli
 
-pytestmark = [requires_shared(), pytest.mark.mpi,
+pytestmark = [requires_shared(), pytest.mark.mpi, pytest.mark.slow,
               pytest.mark.skipif(not jcfpm_plugin.available(), reason="polygon loaders need the plugin")]
 
 SHAPES = ["inf", "2", "4"]

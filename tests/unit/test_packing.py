@@ -134,6 +134,7 @@ def test_yade_like_refuses_a_jammed_bulk():
         yade_like_packing(BOX, RMIN, RMAX, seed=1, bulk_fraction=0.72, max_iterations=200)
 
 
+@pytest.mark.slow
 @requires_shared()
 def test_yade_like_matches_randomDensePack_paper_size():
     """The shared Yade paper-size packing against ours (another seed): the issue's acceptance numbers."""
