@@ -61,6 +61,59 @@ def split_world(ranks_per_case: int):
     return world, comm, groups, color
 
 
+class RankGroups:
+    """The MPI world split into groups of ranks for one batch of cases: who runs what, and what came out.
+
+    A context manager: the groups' communicator is freed at its end (a normal one). Every client of the batch
+    layer (``eild-lmp batch``, the studies, the calibration) runs its cases through one.
+
+    Parameters
+    ----------
+    ranks_per_case
+        Ranks of one group (it must divide the world's size).
+    name
+        The batch's name in the log lines (``[name group 0/2] ...``).
+
+    Attributes
+    ----------
+    world, comm
+        The world and this rank's group communicator (the world itself for one group).
+    groups, color
+        The number of groups and this rank's group.
+    head
+        Whether this rank is its group's rank 0 (it logs and reports the group's statuses).
+    """
+
+    def __init__(self, ranks_per_case: int, name: str):
+        self.world, self.comm, self.groups, self.color = split_world(ranks_per_case)
+        self.head = self.comm.Get_rank() == 0
+        self.prefix = f"[{name}" + (f" group {self.color}/{self.groups}]" if self.groups > 1 else "]")
+
+    def __enter__(self) -> "RankGroups":
+        return self
+
+    def __exit__(self, exc_type, *exc) -> None:
+        # freeing is collective: after an error on some ranks only, the others would wait in it
+        if self.groups > 1 and exc_type is None:
+            self.comm.Free()
+
+    def say(self, msg: str) -> None:
+        """Log a line of this group (its head only)."""
+        if self.head:
+            logger.info(f"{self.prefix} {msg}")
+
+    def mine(self, items: Sequence[T]) -> list[T]:
+        """This group's share of ``items`` (:func:`deal`)."""
+        return deal(items, self.groups)[self.color]
+
+    def gather(self, statuses: dict[str, str]) -> dict[str, str] | None:
+        """Every group's statuses, merged on the world's rank 0 (None elsewhere; collective)."""
+        parts = self.world.gather(statuses if self.head else {}, root=0)
+        if self.world.Get_rank() != 0:
+            return None
+        return {k: v for p in parts for k, v in p.items()}
+
+
 def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: int | None = None,
              progress: bool = False, retry_failed: bool = False) -> str:
     """Run, resume or skip one case on ``comm`` (every rank of it calls this); its status afterwards.
@@ -144,25 +197,12 @@ def run_batch(scene_files: Sequence[str | Path], out: str | Path, ranks_per_case
         raise InputError(f"two scene files share the name {twice[0]!r}: each case runs into out/<file name>")
     scenes = [load_scene(f) for f in files]
     out = Path(out)
-    world, comm, groups, color = split_world(ranks_per_case)
-    head = comm.Get_rank() == 0
-    prefix = "[batch" + (f" group {color}/{groups}]" if groups > 1 else "]")
-
-    def say(msg):
-        if head:
-            logger.info(f"{prefix} {msg}")
-
-    mine = deal(list(zip(stems, scenes)), groups)[color]
-    statuses = {stem: run_case(scene, out / stem, comm, say, stem, checkpoint_every=checkpoint_every,
-                               retry_failed=retry_failed) for stem, scene in mine}
-    parts = world.gather(statuses if head else {}, root=0)
-    result = None
-    if world.Get_rank() == 0:
-        merged = {k: v for p in parts for k, v in p.items()}
-        result = {stem: merged.get(stem, "missing") for stem in stems}
-    if groups > 1:
-        comm.Free()
-    return world.bcast(result, root=0)
+    with RankGroups(ranks_per_case, "batch") as rg:
+        statuses = {stem: run_case(scene, out / stem, rg.comm, rg.say, stem, checkpoint_every=checkpoint_every,
+                                   retry_failed=retry_failed) for stem, scene in rg.mine(list(zip(stems, scenes)))}
+        merged = rg.gather(statuses)
+        result = None if merged is None else {stem: merged.get(stem, "missing") for stem in stems}
+        return rg.world.bcast(result, root=0)
 
 
-__all__ = ["offset_seeds", "deal", "split_world", "run_case", "run_batch"]
+__all__ = ["offset_seeds", "deal", "split_world", "RankGroups", "run_case", "run_batch"]

@@ -30,7 +30,7 @@ from eild_lmp.calibration.config import CalibrationConfig, load_calibration
 from eild_lmp.calibration.evaluate import case_scenes, converged, loss, measured
 from eild_lmp.calibration.report import read_trials, write_report
 from eild_lmp.errors import InputError, OutputExistsError
-from eild_lmp.batch import deal, run_case, split_world
+from eild_lmp.batch import RankGroups, run_case
 from eild_lmp.rundir import ended_summary
 
 logger = logging.getLogger(__name__)
@@ -146,39 +146,31 @@ def run_calibration(path: str | Path, out: str | Path, progress: bool = False) -
     from eild_lmp.lammps.runtime import collective
 
     cfg, path = load_calibration(path)
-    world, comm, groups, color = split_world(cfg.calibration.ranks_per_case)
-    batch = groups if cfg.calibration.batch == "auto" else cfg.calibration.batch
-    # every test scene must build before anything is written
-    collective(lambda: case_scenes(cfg, path.parent, {k: p.low for k, p in cfg.parameters.items()}), world)
-    out = collective(lambda: _prepare(cfg, path, out), world)
-    study = _open_study(cfg, out) if world.Get_rank() == 0 else None
-    head = comm.Get_rank() == 0
-    t0 = time.perf_counter()
-
-    def say(msg):
-        if head:
-            logger.info(f"[{cfg.calibration.name} group {color}/{groups}] {msg}")
-
-    while True:
-        todo = _next_batch(cfg, study, out, batch) if world.Get_rank() == 0 else None
-        todo = world.bcast(todo, root=0)
-        if not todo:
-            break
-        cases = [(number, c) for number, params in todo for c in case_scenes(cfg, path.parent, params)]
-        t_round = time.perf_counter()
-        for number, c in deal(cases, groups)[color]:
-            run_case(c.scene, out / "cases" / c.key, comm, say, f"trial {number} {c.test} seed {c.seed}",
-                     progress=progress and groups == 1)
-        world.Barrier()
+    with RankGroups(cfg.calibration.ranks_per_case, cfg.calibration.name) as rg:
+        world = rg.world
+        batch = rg.groups if cfg.calibration.batch == "auto" else cfg.calibration.batch
+        # every test scene must build before anything is written
+        collective(lambda: case_scenes(cfg, path.parent, {k: p.low for k, p in cfg.parameters.items()}), world)
+        out = collective(lambda: _prepare(cfg, path, out), world)
+        study = _open_study(cfg, out) if world.Get_rank() == 0 else None
+        t0 = time.perf_counter()
+        while True:
+            todo = _next_batch(cfg, study, out, batch) if world.Get_rank() == 0 else None
+            todo = world.bcast(todo, root=0)
+            if not todo:
+                break
+            cases = [(number, c) for number, params in todo for c in case_scenes(cfg, path.parent, params)]
+            t_round = time.perf_counter()
+            for number, c in rg.mine(cases):
+                run_case(c.scene, out / "cases" / c.key, rg.comm, rg.say, f"trial {number} {c.test} seed {c.seed}",
+                         progress=progress and rg.groups == 1)
+            world.Barrier()
+            if world.Get_rank() == 0:
+                _tell(cfg, study, out, todo, cases, time.perf_counter() - t_round)
+        result = None
         if world.Get_rank() == 0:
-            _tell(cfg, study, out, todo, cases, time.perf_counter() - t_round)
-    result = None
-    if world.Get_rank() == 0:
-
-        result = write_report(cfg, path, out, study, wall_s=time.perf_counter() - t0)
-    if groups > 1:
-        comm.Free()
-    return world.bcast(result, root=0)
+            result = write_report(cfg, path, out, study, wall_s=time.perf_counter() - t0)
+        return world.bcast(result, root=0)
 
 
 def evaluate_params(path: str | Path, params: dict[str, float], out: str | Path) -> dict:
@@ -189,24 +181,23 @@ def evaluate_params(path: str | Path, params: dict[str, float], out: str | Path)
     """
 
     cfg, path = load_calibration(path)
-    world, comm, groups, color = split_world(cfg.calibration.ranks_per_case)
-    out = Path(out)
-    cases = case_scenes(cfg, path.parent, params)
-    if world.Get_rank() == 0:
-        (out / "cases").mkdir(parents=True, exist_ok=True)
-    world.Barrier()
-    for c in deal(cases, groups)[color]:
-        run_case(c.scene, out / "cases" / c.key, comm, lambda m: None, f"{c.test} seed {c.seed}")
-    world.Barrier()
-    result = None
-    if world.Get_rank() == 0:
-        summaries: dict[str, list[dict]] = {}
-        for c in cases:
-            summaries.setdefault(c.test, []).append(ended_summary(out / "cases" / c.key) or {})
-        result = measured(cfg, summaries)
-    if groups > 1:
-        comm.Free()
-    return world.bcast(result, root=0)
+    with RankGroups(cfg.calibration.ranks_per_case, cfg.calibration.name) as rg:
+        world = rg.world
+        out = Path(out)
+        cases = case_scenes(cfg, path.parent, params)
+        if world.Get_rank() == 0:
+            (out / "cases").mkdir(parents=True, exist_ok=True)
+        world.Barrier()
+        for c in rg.mine(cases):
+            run_case(c.scene, out / "cases" / c.key, rg.comm, lambda m: None, f"{c.test} seed {c.seed}")
+        world.Barrier()
+        result = None
+        if world.Get_rank() == 0:
+            summaries: dict[str, list[dict]] = {}
+            for c in cases:
+                summaries.setdefault(c.test, []).append(ended_summary(out / "cases" / c.key) or {})
+            result = measured(cfg, summaries)
+        return world.bcast(result, root=0)
 
 
 def _tell(cfg, study, out: Path, todo, cases, wall_s: float) -> None:

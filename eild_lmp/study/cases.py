@@ -44,7 +44,7 @@ from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError,
 from eild_lmp.errors import InputError, OutputExistsError
 from eild_lmp.scene import (Scene, as_resolved_now, format_validation_errors, load_scene, merge_updates, read_toml,
                              scene_from_dict)
-from eild_lmp.batch import deal, offset_seeds, run_case, split_world
+from eild_lmp.batch import RankGroups, deal, offset_seeds, run_case
 from eild_lmp.loadings import loading_test
 
 Shape = Union[float, str]
@@ -341,43 +341,32 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
     from eild_lmp.study import claims, figures, macros, metrics  # noqa: F401 - what write_report loads
     from eild_lmp.study.report import write_report
 
-    world, comm, groups, color = split_world(study.ranks_per_case)
-    collective(lambda: _preflight(study, groups), world)
-    out = collective(lambda: prepare_study_dir(study, out), world)
+    with RankGroups(study.ranks_per_case, study.name) as rg:
+        world = rg.world
+        collective(lambda: _preflight(study, rg.groups), world)
+        out = collective(lambda: prepare_study_dir(study, out), world)
 
-    def start():
-        (out / "cases").mkdir(parents=True, exist_ok=True)
-        from eild_lmp._io import write_json
+        def start():
+            (out / "cases").mkdir(parents=True, exist_ok=True)
+            from eild_lmp._io import write_json
 
-        write_json(out / "study.json", study.resolved())
+            write_json(out / "study.json", study.resolved())
 
-    collective(start, world)
-    mine = assign_cases(study.cases, groups)[color]
-    head = comm.Get_rank() == 0
-    prefix = f"[{study.name}" + (f" group {color}/{groups}]" if groups > 1 else "]")
-
-    def say(msg):
-        if head:
-            logger.info(f"{prefix} {msg}")
-
-    statuses = {}
-    for case in mine:
-        statuses[case.key] = run_case(case.scene, out / "cases" / case.key, comm, say,
-                                      f"replicate {case.replicate} shape {case.shape}",
-                                      checkpoint_every=study.config.study.checkpoint_every,
-                                      progress=progress and groups == 1, retry_failed=retry_failed)
-    parts = world.gather(statuses if head else {}, root=0)
-    result = {"cases": {}, "report": None}
-    if world.Get_rank() == 0:
-        for p in parts:
-            result["cases"].update(p)
-        result["cases"] = {c.key: result["cases"].get(c.key, "missing") for c in study.cases}
-        if report and all(v in ("completed", "failed") for v in result["cases"].values()) and \
-                any(v == "completed" for v in result["cases"].values()):
-            result["report"] = str(write_report(out))
-    if groups > 1:
-        comm.Free()
-    return world.bcast(result, root=0)
+        collective(start, world)
+        statuses = {}
+        for case in assign_cases(study.cases, rg.groups)[rg.color]:
+            statuses[case.key] = run_case(case.scene, out / "cases" / case.key, rg.comm, rg.say,
+                                          f"replicate {case.replicate} shape {case.shape}",
+                                          checkpoint_every=study.config.study.checkpoint_every,
+                                          progress=progress and rg.groups == 1, retry_failed=retry_failed)
+        merged = rg.gather(statuses)
+        result = {"cases": {}, "report": None}
+        if merged is not None:
+            result["cases"] = {c.key: merged.get(c.key, "missing") for c in study.cases}
+            if report and all(v in ("completed", "failed") for v in result["cases"].values()) and \
+                    any(v == "completed" for v in result["cases"].values()):
+                result["report"] = str(write_report(out))
+        return world.bcast(result, root=0)
 
 
 __all__ = ["Study", "StudyConfig", "Case", "run_study", "shape_label", "prepare_study_dir",
