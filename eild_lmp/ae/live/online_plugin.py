@@ -171,7 +171,25 @@ class AEFix:
         self._check(self.lib.eild_ae_set_counts(self.handle, self.id, v.ctypes.data_as(_DBL_P)), "the counts")
 
 
-class PluginOnlineAE(OnlineDetector):
+class UsesAEFix:
+    """Mixin of the reporters backed by the plugin's ``fix JCFPM/AE``: the fix defined on first use
+    (``fix_class`` wraps its entry points), and the engine's break trigger installed through it."""
+
+    fix_class = AEFix
+    fix = None
+
+    def _ensure_fix(self, eng: Engine) -> None:
+        if self.fix is None:
+            eng.lmp.command(f"fix {FIX_ID} all JCFPM/AE")
+            self.fix = self.fix_class(eng)
+
+    def install_break_trigger(self, eng: Engine, cfunc) -> None:
+        """Let the fix call the engine's hook at the steps with breaks (the engine asks)."""
+        self._ensure_fix(eng)
+        self.fix.set_trigger(cfunc)
+
+
+class PluginOnlineAE(UsesAEFix, OnlineDetector):
     """Reporter: clustered AE events detected while a jcfpm run goes, energies summed in the plugin.
 
     Parameters as :class:`~eild_lmp.ae.live.online.OnlineAE`.
@@ -184,21 +202,10 @@ class PluginOnlineAE(OnlineDetector):
                  directory: Path | None = None):
         super().__init__(specimen, lam, cluster, vp, dt, log_base, directory)
         self.view = _DecisionView(self)
-        self.fix: AEFix | None = None
         self._sent: dict[int, int] = {}  # event number -> neighbours handed to the fix
         self._restored: dict | None = None
 
     # ------------------------------------------------------------------ hooks
-    def _ensure_fix(self, eng: Engine) -> None:
-        if self.fix is None:
-            eng.lmp.command(f"fix {FIX_ID} all JCFPM/AE")
-            self.fix = AEFix(eng)
-
-    def install_break_trigger(self, eng: Engine, cfunc) -> None:
-        """Let the fix call the engine's hook at the steps with breaks (the engine asks)."""
-        self._ensure_fix(eng)
-        self.fix.set_trigger(cfunc)
-
     def start(self, eng: Engine) -> None:
         self._ensure_fix(eng)
         if self._restored is not None:

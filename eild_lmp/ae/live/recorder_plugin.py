@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from eild_lmp.ae.live.online_plugin import FIX_ID, AEFix
+from eild_lmp.ae.live.online_plugin import FIX_ID, AEFix, UsesAEFix
 from eild_lmp.ae.live.recorder import Recording
 from eild_lmp.lammps.engine import Engine
 
@@ -75,7 +75,7 @@ class RecordingFix(AEFix):
         return steps, index, sets, offsets, energy, probed
 
 
-class PluginAERecorder(Recording):
+class PluginAERecorder(UsesAEFix, Recording):
     """Reporter recording break neighbourhoods and windowed strain energies, sampled by the plugin.
 
     For jcfpm runs. Parameters as :class:`~eild_lmp.ae.live.recorder.Recording`.
@@ -83,10 +83,10 @@ class PluginAERecorder(Recording):
 
     every = None  # called at the steps with breaks and at the steps it asks for, through the fix's trigger
     break_trigger = True
+    fix_class = RecordingFix
 
     def __init__(self, specimen, lambda_max: float, window_steps: int, directory: Path | None = None):
         super().__init__(specimen, lambda_max, window_steps, directory)
-        self.fix: RecordingFix | None = None
         self._pushed: tuple[np.ndarray, int] | None = None
         self._next_close: int | None = None  # the earliest close of an open group
         self._stale = True  # the groups changed since the last push
@@ -94,16 +94,6 @@ class PluginAERecorder(Recording):
         self._probed_base = 0  # steps recorded before a resume
 
     # ------------------------------------------------------------------ hooks
-    def _ensure_fix(self, eng: Engine) -> None:
-        if self.fix is None:
-            eng.lmp.command(f"fix {FIX_ID} all JCFPM/AE")
-            self.fix = RecordingFix(eng)
-
-    def install_break_trigger(self, eng: Engine, cfunc) -> None:
-        """Let the fix call the engine's hook at the steps with breaks (the engine asks)."""
-        self._ensure_fix(eng)
-        self.fix.set_trigger(cfunc)
-
     def start(self, eng: Engine) -> None:
         super().start(eng)
         self._ensure_fix(eng)
