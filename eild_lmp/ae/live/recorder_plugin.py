@@ -99,9 +99,9 @@ class PluginAERecorder(UsesAEFix, Recording):
         self._ensure_fix(eng)
         step = eng.current_step()
         self._next_flush = (step // self.flush_every + 1) * self.flush_every
-        self._push(step)
+        self._push()
 
-    def _push(self, step: int) -> None:
+    def _push(self) -> None:
         # the next step Python must see without a break: a group's close, or a chunk boundary
         self._next_close = min(g.close for g in self.groups) if self.groups else None
         wake = self._next_flush if self.directory is not None else -1
@@ -127,7 +127,7 @@ class PluginAERecorder(UsesAEFix, Recording):
         if due:
             self._next_flush = (step // self.flush_every + 1) * self.flush_every
         if self._stale or due:
-            self._push(step)
+            self._push()
         if due:  # after the push: the chunk holds this step, sampled with this step's set
             self._flush(eng, now=True)
 
