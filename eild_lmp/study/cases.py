@@ -33,7 +33,6 @@ is LAMMPS's own MPI and nothing else.
 from __future__ import annotations
 
 import json
-import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,7 +49,6 @@ from eild_lmp.loadings import loading_test
 Shape = Union[float, str]
 
 
-logger = logging.getLogger(__name__)
 
 class StudySection(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
