@@ -49,7 +49,6 @@ from eild_lmp.loadings import loading_test
 Shape = Union[float, str]
 
 
-
 class StudySection(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
