@@ -94,6 +94,29 @@ def _cmd_batch(args) -> int:
     return 0 if all(v == "completed" for v in res.values()) else 1
 
 
+def _confinements(text: str) -> list[float]:
+    """``--confining``: comma-separated confinements [MPa]."""
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"a comma-separated list of confinements in MPa, got {text!r}") from None
+
+
+def _cmd_envelope(args) -> int:
+    from eild_lmp.lammps import runtime as rt
+    from eild_lmp.study.envelope import envelope_lines, run_envelope
+
+    env = run_envelope(args.scene, args.confining, args.out, replicates=args.replicates,
+                       ranks_per_case=args.ranks_per_case, checkpoint_every=args.checkpoint_every,
+                       retry_failed=args.retry_failed)
+    if rt.rank() == 0:
+        print("\n".join(envelope_lines(env)))
+        print(f"  envelope {args.out}/envelope.json")
+    ok = rt.comm().bcast(env is not None and all(v == "completed" for v in env["statuses"].values())
+                         and "error" not in env["mohr_coulomb"], root=0)
+    return 0 if ok else 1
+
+
 def _cmd_calibrate(args) -> int:
     from eild_lmp.calibration.search import run_calibration
     from eild_lmp.lammps import runtime as rt
@@ -366,6 +389,19 @@ def build_parser() -> argparse.ArgumentParser:
     ba.add_argument("--retry-failed", action="store_true", help="run again the cases that failed earlier")
     ba.set_defaults(func=_cmd_batch)
 
+    en = sub.add_parser("envelope", help="the failure envelope: UCS and triaxial runs of one specimen at several "
+                                         "confinements, Mohr-Coulomb and Hoek-Brown fits")
+    en.add_argument("scene", help="a triaxial scene (TOML), e.g. inputs/triaxial_cylinder.toml")
+    en.add_argument("--confining", required=True, type=_confinements, metavar="P1,P2,...",
+                    help="confinements [MPa]; 0 runs the UCS test of the same specimen")
+    en.add_argument("--out", required=True, type=_out_path, help="envelope directory (reused: finished cases are not rerun)")
+    en.add_argument("--replicates", type=int, default=1, metavar="N", help="specimens (seeds) per confinement")
+    en.add_argument("--ranks-per-case", type=int, default=1, metavar="K", help="MPI ranks of each case (default 1)")
+    en.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
+                    help="checkpoint each case every N steps (a multiple of 1000)")
+    en.add_argument("--retry-failed", action="store_true", help="run again the cases that failed earlier")
+    en.set_defaults(func=_cmd_envelope)
+
     ca = sub.add_parser("calibrate", help="calibrate micro-parameters to target macro-properties (optuna over MPI)")
     ca.add_argument("calibration_file", help="calibration file (TOML), e.g. inputs/calibration_lac_du_bonnet.toml")
     ca.add_argument("--out", required=True, type=_out_path, help="calibration directory (reused: evaluated cases are not rerun; "
@@ -493,6 +529,7 @@ _EXAMPLES = {
     "batch": "mpirun -np 2 eild-lmp batch a.toml b.toml c.toml --out runs/sweep",
     "report": "eild-lmp report runs/study",
     "calibrate": "mpirun -np 2 eild-lmp calibrate calibration.toml --out runs/cal",
+    "envelope": "mpirun -np 2 eild-lmp envelope triaxial.toml --confining 0,5,10,20 --out runs/envelope",
     "paraview": "eild-lmp paraview runs/study/cases/rep00/shape_4",
     "plot": "eild-lmp plot runs/small   (a run with [output] figures = false)",
     "deck": "eild-lmp deck small.toml --out decks/small",

@@ -223,6 +223,9 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     ramp = float(load.piston_ramp_periods * test.period(geom, young, rho))
     max_steps = int(math.ceil((max_defl / load.piston_velocity_m_s + 0.5 * ramp) / dt)) if ramp else int(
         math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
+    approach = float(test.approach_time(geom))
+    if approach:
+        max_steps += int(math.ceil(approach / dt))
     if sol.max_steps is not None:
         max_steps = min(max_steps, sol.max_steps)
 

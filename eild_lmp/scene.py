@@ -273,7 +273,8 @@ class LoadingConfig(_Section):
 
     test: Literal[tuple(TESTS)] = Field(
         description="'three_point_bending' (a beam on two supports, a piston at mid-span); 'ucs' (uniaxial "
-        "compression of a cylinder or prism between two flat platens); 'brazilian' (a disc compressed across "
+        "compression of a cylinder or prism between two flat platens); 'triaxial' (a cylinder confined by a "
+        "pressure on its mantle and its ends, then compressed between flat platens as in ucs); 'brazilian' (a disc compressed across "
         "its diameter between two flat platens); 'direct_tension' (a prism or cylinder pulled by bonded grips "
         "at its two ends). The load is along the height (z) in every test"
     )
@@ -311,9 +312,26 @@ class LoadingConfig(_Section):
         "across it they move and rotate under their bonds, damped as the other spheres: a platen without "
         "friction, Yade's blockedDOFs = 'z')",
     )
+    confining_MPa: Annotated[float, Field(ge=0, le=1000)] = Field(
+        0.0,
+        description="triaxial: the confining pressure sigma_3 (> 0): on the mantle as a jacket (the mantle is cut "
+        "into patches about a sphere diameter wide, and each patch's pressure pushes its outermost sphere with at "
+        "least 3 bonds towards the axis), on the ends by the platens (the upper one servo-held at p A until the "
+        "hydrostatic stage ends) [MPa]",
+    )
+    confining_ramp_periods: Annotated[float, Field(ge=0, le=1000)] = Field(
+        10.0,
+        description="triaxial: the confining pressure rises linearly from 0 over this many axial periods (2 H / vp) "
+        "from step 0 (the hydrostatic stage); 0 = at once",
+    )
+    confining_hold_periods: Annotated[float, Field(ge=0, le=1000)] = Field(
+        5.0,
+        description="triaxial: the pressure is then held for this many axial periods before the upper platen "
+        "moves, so that the deviatoric loading starts from rest",
+    )
     end_zone_mm: Annotated[float, Field(ge=0)] = Field(
         0.0,
-        description="ucs, brazilian, direct_tension: bonds whose contact point lies within this distance (along the "
+        description="ucs, triaxial, brazilian, direct_tension: bonds whose contact point lies within this distance (along the "
         "load) of a platen's face or a grip's inner face stay elastic and never break, as loader_contact = "
         "'elastic_zone' does for three-point bending (their would-be breaks go to loader_zone.csv, not to the "
         "breaks or the AE) [mm]; 0 = none",

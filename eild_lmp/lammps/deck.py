@@ -139,6 +139,16 @@ def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
     newton, special, integrate = law.newton(), law.special_bonds(), law.integrator(test.integrate_group(plan))
     damping = damping_fix(test.integrate_group(plan), plan)
     rec_cols, rec_titles = test.record_columns(plan)
+    stop_below = (f"variable        below equal (v_peak>0)&&(f_smooth<{_g(plan.stop_fraction)}*v_peak)"
+                  f"&&(v_broken-max(f_brkpeak)>={plan.min_breaks})")
+    travel = test.stop_travel_factor
+    if travel:
+        # a test whose residual load can stay above the fraction (confined compression) also stops on the travel
+        stop_below = (f"""# or the platen has travelled {travel:g} times as far as it had at the smoothed peak
+variable        deflatpk equal v_defl*v_smfull*(f_smooth>=v_peak)
+fix             deflpeak all vector {plan.record_every} v_deflatpk
+""" + stop_below.replace("variable        below equal (v_peak>0)&&(", "variable        below equal (v_peak>0)&&((")
+                      + f")||((max(f_deflpeak)>0)&&(v_defl>{_g(travel)}*max(f_deflpeak))))")
     counts, rec_extra, rec_title = law.break_counters(n_bonds)
     carry = ("# ---- the forces of the last step carried over a new run command (a checkpoint, the post-peak\n"
              "# steps, a resume), and neighbour lists built at every checkpoint step, so that splitting the run\n"
@@ -199,7 +209,7 @@ variable        peak equal max(f_smpeak)
 # broken count when the smoothed load last set its peak (broken bonds only ever increase)
 variable        brkatpk equal v_broken*v_smfull*(f_smooth>=v_peak)
 fix             brkpeak all vector {re} v_brkatpk
-variable        below equal (v_peak>0)&&(f_smooth<{_g(plan.stop_fraction)}*v_peak)&&(v_broken-max(f_brkpeak)>={plan.min_breaks})
+{stop_below}
 fix             persist all ave/time {re} 1 {re} v_below ave window {plan.persist_records}
 variable        abort internal 0
 variable        stopnow equal (f_persist>0.999)||(v_abort>0)

@@ -103,7 +103,7 @@ class Engine:
             raise RunFailedError(f"LAMMPS could not set up the deck {setup_file}: {err}") from err
         # the StopRule reporter decides (its state survives checkpoints); fix halt only acts
         self.lmp.command("variable stopnow equal v_abort>0")
-        for fix_id in DECK_STOP_FIXES:
+        for fix_id in ("deflpeak",) * bool(plan.loading.stop_travel_factor) + DECK_STOP_FIXES:
             self.lmp.command(f"unfix {fix_id}")
         self.brk_every = int(self.lmp.extract_variable("brk_every"))
         self._breaks = BreakReader(self, self.law, specimen)

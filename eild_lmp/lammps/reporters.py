@@ -183,8 +183,10 @@ class StopRule(Reporter):
     records, counted once the window is full; its peak; the broken count when
     the peak was last set; a record is "below" when the average is under
     ``stop_fraction`` of the peak with ``min_breaks`` breaks since it; the run
-    stops when the last ``persist_records`` records are all below. The runner
-    switches setup.lmp's own ``fix halt`` condition to this one.
+    stops when the last ``persist_records`` records are all below. A test with a
+    ``stop_travel_factor`` (:mod:`eild_lmp.loadings`) also counts a record as below
+    once the displacement exceeds that many times the displacement at the peak.
+    The runner switches setup.lmp's own ``fix halt`` condition to this one.
     """
 
     def __init__(self, plan):
@@ -197,6 +199,8 @@ class StopRule(Reporter):
         self.ipw, self.pfull, self.ptotal = 0, False, 0.0
         self.peak, self.broken_at_peak = 0.0, 0.0
         self.stopped_at: int | None = None
+        self.travel = plan.loading.stop_travel_factor
+        self.defl_at_peak = 0.0
 
     @staticmethod
     def _window(buf, i, full, total, x):
@@ -214,17 +218,22 @@ class StopRule(Reporter):
         self.iwin, self.full, self.total, smooth = self._window(self.window, self.iwin, self.full, self.total, load)
         gated = step >= self.every * self.n
         self.peak = max(self.peak, smooth if gated else 0.0)
+        defl = eng.variable("defl") if self.travel else 0.0  # collective
         if gated and smooth >= self.peak:
             self.broken_at_peak = max(self.broken_at_peak, broken)
-        below = float(self.peak > 0 and smooth < self.frac * self.peak and broken - self.broken_at_peak >= self.min_breaks)
+            self.defl_at_peak = max(self.defl_at_peak, defl)
+        below = float(self.peak > 0 and (
+            (smooth < self.frac * self.peak and broken - self.broken_at_peak >= self.min_breaks)
+            or (bool(self.travel) and self.defl_at_peak > 0 and defl > self.travel * self.defl_at_peak)))
         self.ipw, self.pfull, self.ptotal, share = self._window(self.pwin, self.ipw, self.pfull, self.ptotal, below)
         if share > 0.999 and self.stopped_at is None:
             self.stopped_at = step
             eng.request_stop("stop_rule")
 
     def checkpoint(self, eng: Engine):
-        return {k: getattr(self, k) for k in ("window", "iwin", "full", "total", "pwin", "ipw", "pfull", "ptotal",
-                                              "peak", "broken_at_peak", "stopped_at")}
+        keys = ("window", "iwin", "full", "total", "pwin", "ipw", "pfull", "ptotal", "peak", "broken_at_peak",
+                "stopped_at") + (("defl_at_peak",) if self.travel else ())
+        return {k: getattr(self, k) for k in keys}
 
     def restore(self, eng: Engine, state) -> None:
         for k, v in state.items():

@@ -9,10 +9,11 @@ from eild_lmp.loadings.base import LoadingTest
 from eild_lmp.loadings.brazilian import Brazilian
 from eild_lmp.loadings.direct_tension import DirectTension
 from eild_lmp.loadings.three_point_bending import ThreePointBending
+from eild_lmp.loadings.triaxial import Triaxial
 from eild_lmp.loadings.ucs import Ucs
 
 #: the registry: the only place that knows the tests' names
-TESTS: dict[str, type[LoadingTest]] = {t.name: t for t in (ThreePointBending, Ucs, Brazilian, DirectTension)}
+TESTS: dict[str, type[LoadingTest]] = {t.name: t for t in (ThreePointBending, Ucs, Triaxial, Brazilian, DirectTension)}
 
 
 def loading_test(name: str) -> LoadingTest:
@@ -23,4 +24,4 @@ def loading_test(name: str) -> LoadingTest:
         raise ValueError(f"unknown loading test {name!r}; one of {sorted(TESTS)}") from None
 
 
-__all__ = ["TESTS", "LoadingTest", "ThreePointBending", "Ucs", "Brazilian", "DirectTension", "loading_test"]
+__all__ = ["TESTS", "LoadingTest", "ThreePointBending", "Ucs", "Triaxial", "Brazilian", "DirectTension", "loading_test"]

@@ -179,6 +179,15 @@ class LoadingTest:
         """The slowest elastic period of the loaded specimen [s]: the stop rule's smoothing window."""
         raise NotImplementedError
 
+    #: the run also stops once the moving side has travelled this many times as far as it had at the smoothed
+    #: peak (None: only the load's drop below ``post_peak_fraction`` of the peak stops it)
+    stop_travel_factor: float | None = None
+
+    def approach_time(self, geometry) -> float:
+        """Time from step 0 before the moving loader reaches the specimen [s] (a stage before the loading;
+        the run's step limit adds it to the travel's)."""
+        return 0.0
+
     def box_z(self, geometry) -> tuple[float, float] | None:
         """A z range the simulation box must hold besides the spheres (None: the spheres' margin is enough)."""
         return None

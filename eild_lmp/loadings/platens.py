@@ -75,20 +75,30 @@ def place_platens(positions: np.ndarray, contact_radii: np.ndarray, box: np.ndar
                    height=float(height), width=float(width), depth=float(depth))
 
 
-def platen_lines(plan) -> str:
-    """The two platens, ``v_pz`` (the upper one's travel), ``v_pload`` and ``v_react``."""
+def platen_lines(plan, servo: tuple[str, float, float, float] | None = None) -> str:
+    """The two platens, ``v_pz`` (the upper one's travel), ``v_pload`` and ``v_react``.
+
+    ``servo = (variable, vmax, until, scale)`` holds the upper platen at the force of the
+    equal-style variable until the time ``until`` [s] (the plugin's ``servo`` keyword; a stage
+    before the loading, e.g. the triaxial test's confinement); it moves at the piston speed after.
+    """
     g = plan.geometry
     r = g.prism_radius
     common = (f"{_g(r)} 4 {_g(math.pi / 4)} {_g(g.y_lo)} {_g(g.y_hi)} {_g(plan.wall_young)} "
               f"{_g(plan.wall_ks_over_kn)} {_g(plan.young)} {_g(plan.sphere_ks_over_kn)} {_g(plan.wall_mu)}")
-    facets = " facets" if plan.loader_facets else ""
+    facets = bottom = " facets" if plan.loader_facets else ""
+    moves = "from step 0"
+    if servo:
+        var, vmax, until, scale = servo
+        facets += f" servo {var} {_g(vmax)} {_g(until)} {_g(scale)}"
+        moves = (f"from {until:.6g} s (before, it is held at the force v_{var} at up to {vmax:.6g} m/s)")
     return f"""\
 # ---- flat rigid platens: square prisms along y turned 45 degrees (a flat face {2 * g.half_width * 1e3:.6g} mm
 # wide towards the specimen{", two triangular facets each, as Yade" if plan.loader_facets else ""}), Yade's sphere-facet contact law (fix eild/wall/polygon of the plugin), just touching
-# the spheres; the upper platen moves down at {plan.piston_velocity} m/s from step 0, the lower one is fixed
+# the spheres; the upper platen moves down at {plan.piston_velocity} m/s {moves}, the lower one is fixed
 variable        pz equal -{_g(plan.piston_velocity)}*step*dt
 fix             w_top all eild/wall/polygon {_g(g.xc)} {_g(g.z_top + g.half_width)} {common} vz -{_g(plan.piston_velocity)}{facets}
-fix             w_bot all eild/wall/polygon {_g(g.xc)} {_g(g.z_bottom - g.half_width)} {common} static{facets}
+fix             w_bot all eild/wall/polygon {_g(g.xc)} {_g(g.z_bottom - g.half_width)} {common} static{bottom}
 # load = force of the spheres on the upper platen (+z, compression); reaction = force of the lower platen on them
 variable        pload equal f_w_top[3]
 variable        react equal -f_w_bot[3]

@@ -182,12 +182,23 @@ class Ucs(LoadingTest):
     def loader_distance(self, points, geometry):
         return distance_to_platens(points, geometry)
 
+    #: the ``load.csv`` column the strength, the moduli and the thresholds are read from
+    stress_column = "axial_stress_MPa"
+
+    def platen_servo(self, plan) -> tuple[str, float, float, float] | None:
+        """The upper platen's servo before it moves (:func:`~eild_lmp.loadings.platens.platen_lines`; None: none)."""
+        return None
+
+    def loading_start(self, load: pd.DataFrame, plan) -> int:
+        """Index of the record at which the axial loading starts (the moduli and thresholds are read from it on)."""
+        return 0
+
     def deck_section(self, specimen, plan) -> str:
         g = plan.geometry
         x, r = specimen.packing.positions, specimen.packing.radii
         ref = [d for _, d in mantle_groups(x, r, g).values()]
         (_, z_lo), (_, z_hi) = gauge_groups(x, r, g).values()
-        loaders = held_end_lines(plan, "cap", g.lateral, "cap") if g.cap_thickness else platen_lines(plan)
+        loaders = held_end_lines(plan, "cap", g.lateral, "cap") if g.cap_thickness else platen_lines(plan, self.platen_servo(plan))
         text = loaders + f"""\
 # axial strain between the gauge slices (shortening positive)
 compute         zg_lo gauge_lo reduce ave z
@@ -228,10 +239,11 @@ variable        gauge equal 1-(c_zg_hi-c_zg_lo)/{_g(z_hi - z_lo)}
         if "step_at_peak" not in out:
             return out
         ip = int(np.argmax(load["step"].to_numpy() == out["step_at_peak"]))
-        stress = load["axial_stress_MPa"].to_numpy(float)[: ip + 1] * 1e6
-        axial = load["axial_strain"].to_numpy(float)[: ip + 1]
-        lateral = load["lateral_strain"].to_numpy(float)[: ip + 1]
-        broken = (load["broken_tensile"] + load["broken_shear"]).to_numpy(float)[: ip + 1]
+        i0 = min(self.loading_start(load, plan), ip)
+        stress = load[self.stress_column].to_numpy(float)[i0: ip + 1] * 1e6
+        axial = load["axial_strain"].to_numpy(float)[i0: ip + 1]
+        lateral = load["lateral_strain"].to_numpy(float)[i0: ip + 1]
+        broken = (load["broken_tensile"] + load["broken_shear"]).to_numpy(float)[i0: ip + 1]
         out["ucs_MPa"] = out["peak_stress_MPa"]
         out["ucs_smoothed_MPa"] = out["peak_load_smoothed_N"] / g.area / 1e6
         out["axial_strain_at_peak"] = float(axial[-1])

@@ -149,3 +149,28 @@ def write_figures(run_dir) -> list[Path]:
         out += write_ae_figures(rd.path, pd.read_csv(ev), json.loads(su.read_text()),
                                 title=run_summary.get("scene", "")).values()
     return out
+
+
+def envelope(env: dict, ax=None):
+    """A failure envelope (:func:`eild_lmp.study.envelope.fit_envelope`): sigma_1 against sigma_3 of the
+    valid runs, the Mohr-Coulomb line and the Hoek-Brown curve [MPa]."""
+    fig = None
+    if ax is None:
+        fig, ax = subplots(figsize=(6, 4.5))
+    s3 = np.array([p["sigma3_MPa"] for p in env["points"]], float)
+    s1 = np.array([p["sigma1_MPa"] for p in env["points"]], float)
+    ax.plot(s3, s1, "ko", label=f"valid runs ({len(s3)})")
+    grid = np.linspace(0.0, max(float(s3.max(initial=0.0)) * 1.1, 1.0), 100)
+    mc, hb = env.get("mohr_coulomb", {}), env.get("hoek_brown", {})
+    if "error" not in mc and mc:
+        ax.plot(grid, mc["sigma_c_MPa"] + mc["slope_k"] * grid, "C0-",
+                label=f"Mohr-Coulomb: phi {mc['friction_deg']:.1f} deg, c {mc['cohesion_MPa']:.2f} MPa")
+    if "error" not in hb and hb:
+        sci = hb["sigma_ci_MPa"]
+        ax.plot(grid, grid + sci * np.sqrt(np.maximum(hb["m_i"] * grid / sci + 1.0, 0.0)), "C3--",
+                label=f"Hoek-Brown: m_i {hb['m_i']:.1f}, sigma_ci {sci:.1f} MPa")
+    ax.set_xlabel("sigma_3, confinement [MPa]")
+    ax.set_ylabel("sigma_1 at the peak [MPa]")
+    ax.legend(loc="upper left", fontsize=8)
+    ax.grid(alpha=0.3)
+    return fig if fig is not None else ax.figure

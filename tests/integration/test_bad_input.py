@@ -196,6 +196,9 @@ def test_existing_output_is_never_overwritten(tmp_path, capsys, existing_run):
     (["batch", SMALL_SCENE, "{tmp}/none.toml", "--out", "{tmp}/b"], "scene file not found"),
     (["batch", SMALL_SCENE, "--out", "{tmp}/b", "--checkpoint-every", "1500"], "checkpoint-every"),
     (["study", SMALL_SCENE.parent / "paper_study.toml", "--out", "{tmp}/s", "--scale", "2"], "--scale"),
+    (["envelope", SMALL_SCENE.parent / "triaxial_cylinder.toml", "--confining", "5", "--out", "{tmp}/e"],
+     "two or more distinct confinements"),
+    (["envelope", SMALL_SCENE, "--confining", "0,5", "--out", "{tmp}/e"], "an envelope runs a triaxial scene"),
 ])
 def test_bad_arguments(tmp_path, capsys, args, expect):
     from skimage import io
@@ -206,6 +209,14 @@ def test_bad_arguments(tmp_path, capsys, args, expect):
     code, err = _main(capsys, *[str(a).format(tmp=tmp_path, img=img) for a in args])
     assert code == 2 and expect in err, err
     assert _snapshot(tmp_path) == before
+
+
+def test_a_confinement_that_is_not_a_number_is_an_argument_error(tmp_path, capsys):
+    with pytest.raises(SystemExit) as info:
+        cli.main(["envelope", str(SMALL_SCENE.parent / "triaxial_cylinder.toml"), "--confining", "0,x",
+                  "--out", str(tmp_path / "e")])
+    assert info.value.code == 2 and "a comma-separated list of confinements in MPa, got '0,x'" in capsys.readouterr().err
+    assert not any(tmp_path.iterdir())
 
 
 def test_empty_and_unreadable_images(tmp_path, capsys):

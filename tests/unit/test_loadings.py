@@ -16,7 +16,8 @@ from eild_lmp.scene import TEST_SHAPES, load_scene, scene_from_dict
 
 from ..conftest import INPUTS
 
-LAB = {"ucs": "ucs_cylinder.toml", "brazilian": "brazilian_disc.toml", "direct_tension": "direct_tension_prism.toml"}
+LAB = {"ucs": "ucs_cylinder.toml", "triaxial": "triaxial_cylinder.toml", "brazilian": "brazilian_disc.toml",
+       "direct_tension": "direct_tension_prism.toml"}
 
 
 def _dict(name):
@@ -37,7 +38,7 @@ def test_registry_matches_the_scene_and_the_examples():
         t = loading_test(name)
         assert t.name == name and t.load_columns and t.summary_keys and t.curves
     with pytest.raises(ValueError, match="unknown loading test"):
-        loading_test("triaxial")
+        loading_test("true_triaxial")
 
 
 @pytest.mark.parametrize("test,shape", [("ucs", "disc"), ("brazilian", "box"), ("three_point_bending", "cylinder")])
@@ -123,6 +124,89 @@ def test_a_capped_ucs_moves_its_end_layers_with_the_platens(lateral, push, load,
     assert f"fix             {push}" in deck and "w_top" not in deck
     assert f"variable        pload equal {load}" in deck
     assert "group           mobile subtract all caps" in test.system_section(sp, plan)
+
+
+def test_a_triaxial_test_needs_a_confinement_and_loads_between_flat_platens():
+    data = _dict("triaxial_cylinder.toml")
+    data["loading"]["confining_MPa"] = 0.0
+    assert "needs confining_MPa > 0" in _error(data)
+    data = _dict("triaxial_cylinder.toml")
+    data["loading"]["platens"] = "capped"
+    assert "test = 'triaxial' has no platens" in _error(data)
+    data = _dict("ucs_cylinder.toml")
+    data["loading"]["confining_MPa"] = 5.0
+    assert "test = 'ucs' has no confining_MPa" in _error(data)
+
+
+def test_a_triaxial_deck_confines_before_the_platen_moves():
+    """The hydrostatic stage: the jacket on the mantle's outermost held spheres, the upper platen servo-held at
+    p A until the confinement ends; the load is the platen's force beyond p A, the displacement counts from then."""
+    from eild_lmp.loadings.triaxial import held_spheres
+    from eild_lmp.model.specimen import build_specimen
+    from eild_lmp.plan import make_plan
+
+    data = _dict("triaxial_cylinder.toml")
+    data["specimen"].update(length_mm=20.0, depth_mm=20.0, height_mm=40.0)
+    scene = scene_from_dict(data, base=INPUTS)
+    sp = build_specimen(scene)
+    plan = make_plan(scene, sp)
+    g, test = plan.geometry, plan.loading
+    period = test.period(g, 50e9, 5000.0)
+    assert g.ramp_time == pytest.approx(10 * period) and g.hold_time == pytest.approx(5 * period)
+    # the step limit holds the travel to the maximum deflection after the confinement
+    ucs = make_plan(scene.with_updates({"loading": {"test": "ucs", "confining_MPa": None,
+                                                   "confining_ramp_periods": None, "confining_hold_periods": None}}), sp)
+    assert plan.max_steps - ucs.max_steps == int(np.ceil(15 * period / plan.dt))
+    x, r = sp.packing.positions, sp.packing.radii
+    held = held_spheres(len(r), sp.bonds.id1, sp.bonds.id2)
+    mantle = g.mantle(x, r, held)
+    assert held[mantle].all() and len(mantle) > 0.2 * len(x)
+    rho = np.hypot(x[mantle, 0] - g.xc, x[mantle, 1] - g.yc) + r[mantle]
+    assert rho.min() >= 0.5 * g.diameter - 2 * r.max()
+    deck = test.deck_section(sp, plan)
+    assert test.displacement(plan) == f"-v_pz-{0.03 * g.confinement_time!r}"
+    assert "fix             jacket jacket addforce v_jfx v_jfy 0.0" in deck
+    assert f"servo ftarget 1.0 {g.confinement_time!r} {g.confining * g.area!r}" in deck
+    assert f"variable        ftarget equal v_pconf*{g.area!r}" in deck
+    assert deck.index("variable        pload equal f_w_top[3]-v_ftarget") > deck.index("variable        pload equal f_w_top[3]\n")
+    assert "group           jacket id" in test.system_section(sp, plan)
+
+
+def test_triaxial_results_count_from_the_end_of_the_confinement():
+    """E and nu of the confined rock: strains referenced at the platen's arrival, stress the deviatoric."""
+    from types import SimpleNamespace
+
+    from eild_lmp.loadings.triaxial import Triaxial, TriaxialGeometry
+
+    g = TriaxialGeometry(xc=0, yc=0, z_bottom=0, z_top=0.08, half_width=0.03, y_lo=0, y_hi=0, height=0.08,
+                         width=0.04, depth=0.04, area=np.pi * 0.02 ** 2, diameter=0.04, confining=5e6,
+                         ramp_time=1e-3, hold_time=1e-3)
+    plan = SimpleNamespace(geometry=g, smooth_records=3, dt=1e-7)
+    e_mod, nu, n = 40e9, 0.25, 400
+    t = np.linspace(0, 6e-3, n + 1)
+    start = int(np.searchsorted(t, 2e-3))
+    conf = np.minimum(t / 1e-3, 1.0) * 5e6
+    hydro = -conf * (1 - 2 * nu) / e_mod                      # the hydrostatic strain (extension negative)
+    dev_strain = np.where(t > 2e-3, 0.03 * (t - 2e-3) / 0.08, 0.0)
+    dev = np.minimum(e_mod * dev_strain, 60e6)                # elastic to 60 MPa, then flat
+    raw = pd.DataFrame({"step": np.arange(n + 1) * 150, "time_s": t, "deflection_m": 0.03 * (t - 2e-3),
+                        "load_N": dev * g.area, "reaction_N": dev * g.area + conf * g.area,
+                        "lateral_extension": -hydro + nu * dev / e_mod, "gauge_strain": -hydro + dev / e_mod,
+                        "confining_Pa": conf, "jacket_released": np.zeros(n + 1, int)})
+    test = Triaxial()
+    load = test.load_frame(raw, np.zeros(n + 1, int), np.zeros(n + 1, int), plan)
+    assert test.loading_start(raw, plan) == start
+    assert load["axial_strain"].iloc[start] == 0 and load["lateral_strain"].iloc[start] == pytest.approx(0, abs=1e-15)
+    assert load["axial_stress_MPa"].to_numpy() == pytest.approx(load["deviatoric_stress_MPa"] + conf / 1e6)
+    breaks = pd.DataFrame({"step": [10, 200 * 150, 210 * 150], "z_m": [0.04, 0.04, 0.04]})
+    out = test.results(load, breaks, plan, None)
+    assert out["deviatoric_peak_MPa"] == pytest.approx(60.0, rel=1e-6)
+    assert out["sigma1_peak_MPa"] == pytest.approx(65.0, rel=1e-6) and out["confining_MPa"] == 5.0
+    assert out["young_modulus_GPa"] == pytest.approx(40.0, rel=1e-3)
+    assert out["poisson_ratio"] == pytest.approx(nu, rel=1e-3)
+    assert out["jacket_released_max_pre_peak"] == 0
+    assert out["confinement_breaks"] == 1 and out["validity"]["confinement_break_fraction"] == pytest.approx(1 / 3)
+    assert not out["validity"]["valid"] and "hydrostatic stage" in out["validity"]["reasons"][0]
 
 
 def test_a_lab_scene_survives_updates():

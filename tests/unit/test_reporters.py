@@ -12,16 +12,17 @@ from eild_lmp.lammps.reporters import BreakLog, StopRule
 
 class _Engine:
     def __init__(self):
-        self.load, self.broken, self.stopped = 0.0, 0.0, None
+        self.load, self.broken, self.defl, self.stopped = 0.0, 0.0, 0.0, None
 
     def variable(self, name):
-        return {"load": self.load, "broken": self.broken}[name]
+        return {"load": self.load, "broken": self.broken, "defl": self.defl}[name]
 
     def request_stop(self, reason):
         self.stopped = reason
 
 
-PLAN = SimpleNamespace(record_every=10, smooth_records=3, stop_fraction=0.5, persist_records=2, min_breaks=5)
+PLAN = SimpleNamespace(record_every=10, smooth_records=3, stop_fraction=0.5, persist_records=2, min_breaks=5,
+                       loading=SimpleNamespace(stop_travel_factor=None))
 
 
 def _loads():
@@ -33,7 +34,7 @@ def _loads():
 
 def _drive(rule, eng, loads, broken, start=0):
     for k in range(start, len(loads)):
-        eng.load, eng.broken = float(loads[k]), float(broken[k])
+        eng.load, eng.broken, eng.defl = float(loads[k]), float(broken[k]), float(k + 1)
         rule.on_step(eng, (k + 1) * PLAN.record_every)
         if eng.stopped:
             return k
@@ -58,6 +59,22 @@ def test_the_stop_rule_needs_breaks_since_the_peak():
     loads, _ = _loads()
     eng = _Engine()
     assert _drive(StopRule(PLAN), eng, loads, np.zeros(len(loads))) is None
+
+
+def test_a_residual_load_stops_on_the_travel_beyond_the_peak():
+    # confined compression: after the peak the load settles at 80 % of it and never falls to half
+    up, rest = np.linspace(5, 100, 20), np.full(40, 80.0)
+    loads, broken = np.concatenate([up, rest]), np.concatenate([np.zeros(20), np.arange(1, 41)])
+    assert _drive(StopRule(PLAN), _Engine(), loads, broken) is None
+    plan = SimpleNamespace(**{**vars(PLAN), "loading": SimpleNamespace(stop_travel_factor=1.5)})
+    rule, eng = StopRule(plan), _Engine()
+    k = _drive(rule, eng, loads, broken)
+    # the smoothed peak is the last rising record (displacement 20: the window then takes in the 80 N);
+    # below beyond displacement 30, and the second record below (displacement 32) stops the run
+    assert rule.defl_at_peak == 20.0
+    assert eng.stopped == "stop_rule" and k + 1 == 32
+    state = copy.deepcopy(rule.checkpoint(eng))
+    assert state["defl_at_peak"] == 20.0 and "defl_at_peak" not in StopRule(PLAN).checkpoint(eng)
 
 
 def test_a_restored_stop_rule_stops_where_the_unbroken_one_does():

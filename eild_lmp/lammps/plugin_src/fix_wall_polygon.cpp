@@ -1,5 +1,5 @@
 /* eild-lmp: fix ID group eild/wall/polygon xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi static|vz V [facets]
-              [engage PISTON_FIX VMAX] [pad W] [circle] [ramp T]
+              [engage PISTON_FIX VMAX] [servo VAR VMAX UNTIL SCALE] [pad W] [circle] [ramp T]
 
    A regular prism with nseg sides along y, its axis at (xc, zc) in the x-z
    plane, vertices at (xc + R sin(t_k), zc + R cos(t_k)), t_k = phase + 2 pi k /
@@ -50,6 +50,14 @@
    V (t - T/2). A piston that starts at full speed strikes the beam; over a few
    of its flexural periods the beam follows it quasi-statically.
 
+   With `servo VAR VMAX UNTIL SCALE` (a moving prism) the prism is held at a force
+   until the time UNTIL: after every step its speed along the direction of vz becomes
+   VMAX (F_target - F) / SCALE, clipped to +-VMAX, F_target the equal-style variable
+   VAR [N] and F the spheres' push on it against that direction (for a platen moving
+   down, its z force); from UNTIL on it moves at V from where the servo left it. The
+   fourth global value is the servo's travel. A lab seats its piston this way while
+   the cell pressure rises (the triaxial test's hydrostatic stage).
+
    With `circle` the loader is a smooth cylinder of radius R (nseg and pad
    unused): one contact per sphere at the nearest point of the circle, with
    the same contact law. */
@@ -60,11 +68,13 @@
 #include "atom.h"
 #include "comm.h"
 #include "error.h"
+#include "input.h"
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
 #include "update.h"
 #include "utils.h"
+#include "variable.h"
 
 #include <cmath>
 #include <cstring>
@@ -74,7 +84,7 @@ using namespace FixConst;
 
 FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), engage(0), id_piston(nullptr), piston(nullptr), vmax(0.0), offset(0.0), vengage(0.0),
-    state(nullptr), near_ncalls(-1), near_zc(0.0)
+    servo(0), servo_ivar(-1), servo_var(nullptr), servo_until(0.0), servo_scale(0.0), state(nullptr), near_ncalls(-1), near_zc(0.0)
 {
   if (narg < 16)
     error->all(FLERR, "fix eild/wall/polygon: expected xc zc R nseg phase ylo yhi Ew nuw Es nus tan_phi "
@@ -117,6 +127,13 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
     } else if (strcmp(arg[iarg], "ramp") == 0 && iarg + 1 < narg) {
       ramp = utils::numeric(FLERR, arg[iarg + 1], false, lmp);
       iarg += 1;
+    } else if (strcmp(arg[iarg], "servo") == 0 && iarg + 4 < narg) {
+      servo = 1;
+      servo_var = utils::strdup(arg[iarg + 1]);
+      vmax = utils::numeric(FLERR, arg[iarg + 2], false, lmp);
+      servo_until = utils::numeric(FLERR, arg[iarg + 3], false, lmp);
+      servo_scale = utils::numeric(FLERR, arg[iarg + 4], false, lmp);
+      iarg += 4;
     } else if (strcmp(arg[iarg], "engage") == 0 && iarg + 2 < narg) {
       engage = 1;
       id_piston = utils::strdup(arg[iarg + 1]);
@@ -127,6 +144,9 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
     }
   }
   if (radius <= 0 || nseg < 3 || ew <= 0 || es <= 0) error->all(FLERR, "fix eild/wall/polygon: bad geometry or moduli");
+  if (servo && (vz == 0.0 || vmax <= 0.0 || servo_until <= 0.0 || servo_scale <= 0.0 || ramp > 0.0 || engage))
+    error->all(FLERR, "fix eild/wall/polygon: servo needs a moving prism (vz V), VMAX, UNTIL and SCALE > 0, "
+                      "and neither ramp nor engage");
   if (engage && (vz != 0.0 || vmax <= 0.0))
     error->all(FLERR, "fix eild/wall/polygon: engage needs a static prism and VMAX > 0");
   if (ramp < 0.0 || (ramp > 0.0 && vz == 0.0))
@@ -153,6 +173,7 @@ FixWallPolygon::FixWallPolygon(LAMMPS *lmp, int narg, char **arg) :
 FixWallPolygon::~FixWallPolygon()
 {
   delete[] id_piston;
+  delete[] servo_var;
   delete[] extlist;    // the base class leaves it to the fix that made it
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
@@ -161,13 +182,18 @@ FixWallPolygon::~FixWallPolygon()
 
 int FixWallPolygon::setmask()
 {
-  return engage ? (POST_FORCE | END_OF_STEP) : POST_FORCE;
+  return (engage || servo) ? (POST_FORCE | END_OF_STEP) : POST_FORCE;
 }
 
 void FixWallPolygon::init()
 {
   if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag)
     error->all(FLERR, "fix eild/wall/polygon needs finite-size spheres");
+  if (servo) {
+    servo_ivar = input->variable->find(servo_var);
+    if (servo_ivar < 0 || !input->variable->equalstyle(servo_ivar))
+      error->all(FLERR, "fix eild/wall/polygon {}: servo needs an equal-style variable, not {}", id, servo_var);
+  }
   if (engage) {
     piston = modify->get_fix_by_id(id_piston);
     if (!piston || strcmp(piston->style, style) != 0)
@@ -178,6 +204,19 @@ void FixWallPolygon::init()
 
 void FixWallPolygon::end_of_step()
 {
+  if (servo) {
+    // the push against the direction of travel: for a platen moving down (vz < 0), its z force
+    const double dir = vz > 0.0 ? 1.0 : -1.0;
+    const double push = -dir * compute_vector(2);
+    if (update->ntimestep * update->dt < servo_until) {
+      const double target = input->variable->compute_equal(servo_ivar);
+      const double v = vmax * (target - push) / servo_scale;
+      vengage = dir * std::fmax(-vmax, std::fmin(vmax, v));
+    } else {
+      vengage = 0.0;
+    }
+    return;
+  }
   // the author's rule, from this step's forces: move towards the beam while carrying less than P/2
   const double load = piston->compute_vector(2);
   const double reaction = -compute_vector(2);
@@ -211,10 +250,13 @@ void FixWallPolygon::post_force(int /*vflag*/)
   wallforce[0] = wallforce[1] = wallforce[2] = wallforce[3] = 0.0;
   force_flag = 0;
   // setup() of a run command evaluates this step again: an engaging support does not move then
-  if (engage && !update->setupflag) offset += vengage * update->dt;
+  if ((engage || servo) && !update->setupflag) offset += vengage * update->dt;
   double zc;
   const double t = update->ntimestep * update->dt;
-  if (ramp > 0.0 && t < ramp) {
+  if (servo) {
+    zc = zc0 + offset + (t > servo_until ? vz * (t - servo_until) : 0.0);
+    vnow = t > servo_until ? vz : vengage;
+  } else if (ramp > 0.0 && t < ramp) {
     zc = zc0 + vz * t * t / (2.0 * ramp) + offset;
     vnow = vz * t / ramp;
   } else {

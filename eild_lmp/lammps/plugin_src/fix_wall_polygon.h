@@ -47,6 +47,12 @@ class FixWallPolygon : public Fix {
   char *id_piston;
   Fix *piston;
   double vmax, offset, vengage;
+  // servo (a platen held at a force before it moves): until time servo_until the prism moves along
+  // vz's direction at vmax (F_target - F) / servo_scale, clipped to +-vmax, F_target an equal-style
+  // variable; from then on at vz, from where the servo left it
+  int servo, servo_ivar;
+  char *servo_var;
+  double servo_until, servo_scale;
   // the polygon's sides as offsets from the axis, clockwise in the x-z plane: side k runs from
   // (ax[k], az[k]) to (bx[k], bz[k])
   double pad;

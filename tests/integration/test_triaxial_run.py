@@ -1,0 +1,47 @@
+"""The triaxial test and the failure envelope end to end, on a half-size triaxial example (slow: two runs)."""
+
+import json
+import tomllib
+
+import pandas as pd
+import pytest
+import tomli_w
+
+from eild_lmp import cli
+
+from ..conftest import INPUTS
+
+
+@pytest.mark.slow
+def test_an_envelope_runs_ucs_and_triaxial_on_one_specimen_and_resumes(tmp_path, capsys):
+    data = tomllib.loads((INPUTS / "triaxial_cylinder.toml").read_text())
+    data["name"] = "triaxial_small"
+    data["specimen"].update(length_mm=20.0, depth_mm=20.0, height_mm=40.0)
+    scene = tmp_path / "triaxial_small.toml"
+    scene.write_text(tomli_w.dumps(data))
+    out = tmp_path / "env"
+    assert cli.main(["envelope", str(scene), "--confining", "0,5", "--out", str(out)]) == 0
+    env = json.loads((out / "envelope.json").read_text())
+    assert env["statuses"] == {"p0_rep00": "completed", "p5_rep00": "completed"}
+    ucs = json.loads((out / "p0_rep00" / "summary.json").read_text())
+    tx = json.loads((out / "p5_rep00" / "summary.json").read_text())
+    # the same specimen, unconfined and confined: the confinement raises the peak, not the stiffness
+    assert ucs["n_particles"] == tx["n_particles"]
+    assert tx["confining_MPa"] == 5.0 and tx["sigma1_peak_MPa"] == pytest.approx(tx["deviatoric_peak_MPa"] + 5.0)
+    assert tx["sigma1_peak_MPa"] > ucs["ucs_MPa"] + 5.0
+    assert tx["young_modulus_GPa"] == pytest.approx(ucs["young_modulus_GPa"], rel=0.2)
+    assert tx["validity"]["valid"] and tx["confinement_breaks"] <= 0.02 * tx["n_bonds"]
+    load = pd.read_csv(out / "p5_rep00" / "load.csv")
+    # the platen starts above the specimen and does not touch it while the pressure rises (the first
+    # two thirds of its approach: 10 of 15 periods); the pressure is held from then on
+    ramp = load["displacement_mm"] < load["displacement_mm"].iloc[0] * (1 - 10 / 15)
+    assert load["displacement_mm"].iloc[0] < 0 and ramp.sum() > 10 and (load["load_N"][ramp] == 0).all()
+    assert (load["confining_MPa"][~ramp].iloc[5:] == 5.0).all() and tx["stopped_by"] == "stop_rule"
+    assert [p["case"] for p in env["points"]] == ["p0_rep00", "p5_rep00"]
+    mc = env["mohr_coulomb"]
+    assert mc["n"] == 2 and mc["sigma_c_MPa"] == pytest.approx(ucs["ucs_MPa"]) and mc["friction_deg"] > 0
+    assert (out / "envelope.png").is_file()
+    capsys.readouterr()
+    # a second call runs nothing and fits the same envelope
+    assert cli.main(["envelope", str(scene), "--confining", "0,5", "--out", str(out)]) == 0
+    assert json.loads((out / "envelope.json").read_text())["mohr_coulomb"] == mc
