@@ -32,11 +32,13 @@ def test_an_envelope_runs_ucs_and_triaxial_on_one_specimen_and_resumes(tmp_path,
     assert tx["young_modulus_GPa"] == pytest.approx(ucs["young_modulus_GPa"], rel=0.2)
     assert tx["validity"]["valid"] and tx["confinement_breaks"] <= 0.02 * tx["n_bonds"]
     load = pd.read_csv(out / "p5_rep00" / "load.csv")
-    # the platen starts above the specimen and does not touch it while the pressure rises (the first
-    # two thirds of its approach: 10 of 15 periods); the pressure is held from then on
-    ramp = load["displacement_mm"] < load["displacement_mm"].iloc[0] * (1 - 10 / 15)
-    assert load["displacement_mm"].iloc[0] < 0 and ramp.sum() > 10 and (load["load_N"][ramp] == 0).all()
-    assert (load["confining_MPa"][~ramp].iloc[5:] == 5.0).all() and tx["stopped_by"] == "stop_rule"
+    # the hydrostatic stage: the servo holds the upper platen at p A, so the deviatoric load stays near 0 while
+    # the pressure rises and settles to it in the hold; the displacement counts from the stage's end
+    stage = load["displacement_mm"] < 0
+    pa = 5e6 * tx["area_mm2"] * 1e-6
+    assert stage.sum() > 20 and load["displacement_mm"].iloc[0] < 0
+    assert (load["load_N"][stage].abs() < 0.1 * pa).all() and abs(load["load_N"][stage].iloc[-1]) < 0.01 * pa
+    assert (load["confining_MPa"][~stage] == 5.0).all() and tx["stopped_by"] == "stop_rule"
     assert [p["case"] for p in env["points"]] == ["p0_rep00", "p5_rep00"]
     mc = env["mohr_coulomb"]
     assert mc["n"] == 2 and mc["sigma_c_MPa"] == pytest.approx(ucs["ucs_MPa"]) and mc["friction_deg"] > 0
