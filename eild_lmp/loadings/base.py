@@ -184,8 +184,8 @@ class LoadingTest:
     stop_travel_factor: float | None = None
 
     def approach_time(self, geometry) -> float:
-        """Time from step 0 before the moving loader reaches the specimen [s] (a stage before the loading;
-        the run's step limit adds it to the travel's)."""
+        """Time from step 0 before the loading starts [s] (a stage before it, e.g. the triaxial test's
+        confinement; the run's step limit adds it to the travel's)."""
         return 0.0
 
     def box_z(self, geometry) -> tuple[float, float] | None:

@@ -65,7 +65,7 @@ class TriaxialGeometry(UcsGeometry):
         The confining pressure ``p`` once ramped [Pa].
     ramp_time, hold_time : float
         The time over which it rises from 0 (0: at once), and the time it is then held
-        before the upper platen reaches the specimen [s].
+        before the upper platen moves [s].
     """
 
     confining: float = 0.0
