@@ -148,7 +148,7 @@ def setup_script(scene: Scene, specimen: Specimen, plan: RunPlan) -> str:
 variable        deflatpk equal v_defl*v_smfull*(f_smooth>=v_peak)
 fix             deflpeak all vector {plan.record_every} v_deflatpk
 """ + stop_below.replace("variable        below equal (v_peak>0)&&(", "variable        below equal (v_peak>0)&&((")
-                      + f")||((max(f_deflpeak)>0)&&(v_defl>{_g(travel)}*max(f_deflpeak))))")
+                      + f")||((max(f_deflpeak)>0)&&(v_defl>{_g(travel)}*max(f_deflpeak)))")
     counts, rec_extra, rec_title = law.break_counters(n_bonds)
     carry = ("# ---- the forces of the last step carried over a new run command (a checkpoint, the post-peak\n"
              "# steps, a resume), and neighbour lists built at every checkpoint step, so that splitting the run\n"

@@ -1,15 +1,18 @@
 """The triaxial test and the failure envelope end to end, on a half-size triaxial example (slow: two runs)."""
 
 import json
+import shutil
+import subprocess
 import tomllib
 
+import numpy as np
 import pandas as pd
 import pytest
 import tomli_w
 
 from eild_lmp import cli
 
-from ..conftest import INPUTS
+from ..conftest import INPUTS, bin_path
 
 
 @pytest.mark.slow
@@ -43,6 +46,14 @@ def test_an_envelope_runs_ucs_and_triaxial_on_one_specimen_and_resumes(tmp_path,
     mc = env["mohr_coulomb"]
     assert mc["n"] == 2 and mc["sigma_c_MPa"] == pytest.approx(ucs["ucs_MPa"]) and mc["friction_deg"] > 0
     assert (out / "envelope.png").is_file()
+    # plain LAMMPS runs the triaxial deck to the same record, its own stop rule included (the travel beyond the peak)
+    shutil.copytree(out / "p5_rep00" / "deck", tmp_path / "plain" / "deck")
+    proc = subprocess.run([bin_path("lmp"), "-in", "deck/in.eild", "-log", "log.lammps"], cwd=tmp_path / "plain",
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr
+    a = np.loadtxt(tmp_path / "plain" / "load.raw", comments="#")
+    b = np.loadtxt(out / "p5_rep00" / "load.raw", comments="#")
+    assert a.shape == b.shape and np.array_equal(a, b)
     capsys.readouterr()
     # a second call runs nothing and fits the same envelope
     assert cli.main(["envelope", str(scene), "--confining", "0,5", "--out", str(out)]) == 0
