@@ -22,7 +22,8 @@ from eild_lmp.errors import InputError, OutputExistsError
 from eild_lmp.labtests.envelope import fit_hoek_brown, fit_mohr_coulomb
 from eild_lmp.loadings.triaxial import envelope_loading
 from eild_lmp.rundir import ended_summary
-from eild_lmp.scene import Scene, load_scene, merge_updates, scene_from_dict
+from eild_lmp.scene import Scene, as_resolved_now, load_scene, merge_updates, scene_from_dict
+
 
 def case_label(confining: float, replicate: int) -> str:
     """``p5_rep00``: a case's directory name."""
@@ -77,7 +78,9 @@ def prepare_envelope_dir(out: Path, cases: dict[str, Scene]) -> None:
             raise OutputExistsError(f"{out} exists and is not a directory")
         if marker.is_file():
             have = json.loads(marker.read_text())
-            differ = sorted(k for k in set(want) & set(have) if want[k] != have[k])
+            # a case written by an earlier version, as this one resolves it (a key added since takes its default)
+            differ = sorted(k for k in set(want) & set(have)
+                            if want[k] != json.loads(json.dumps(as_resolved_now(have[k]))))
             if differ:
                 raise OutputExistsError(f"{out} holds another envelope (case {differ[0]} differs); choose another --out")
             want = {**have, **want}

@@ -95,6 +95,15 @@ def test_an_envelope_derives_a_ucs_case_at_zero_and_triaxial_cases_elsewhere(tmp
     out = tmp_path / "env"
     prepare_envelope_dir(out, cases)
     prepare_envelope_dir(out, envelope_cases(scene, [0, 5, 10, 20]))   # more confinements extend it
+    # a directory of an earlier version, whose scenes lack a key added since, is the same envelope
+    import json
+
+    marker = out / "envelope_cases.json"
+    old = json.loads(marker.read_text())
+    for case in old.values():
+        case["loading"].pop("confining_hold_periods")
+    marker.write_text(json.dumps(old))
+    prepare_envelope_dir(out, cases)
     with pytest.raises(OutputExistsError, match="another envelope"):
         prepare_envelope_dir(out, envelope_cases(scene.with_updates({"material": {"tensile_MPa": 8.0}}), [0, 5]))
     other = tmp_path / "other"
