@@ -58,3 +58,25 @@ def test_an_envelope_runs_ucs_and_triaxial_on_one_specimen_and_resumes(tmp_path,
     # a second call runs nothing and fits the same envelope
     assert cli.main(["envelope", str(scene), "--confining", "0,5", "--out", str(out)]) == 0
     assert json.loads((out / "envelope.json").read_text())["mohr_coulomb"] == mc
+
+
+@pytest.mark.slow
+def test_a_triaxial_run_killed_in_its_confinement_resumes_to_identical_outputs(tmp_path):
+    """The servo's state (its travel and speed) and the jacket survive a checkpoint taken in the hydrostatic stage."""
+    from ..conftest import run_cli
+    from .test_checkpoint import _run_and_kill
+
+    data = tomllib.loads((INPUTS / "triaxial_cylinder.toml").read_text())
+    data["name"] = "triaxial_small"
+    data["specimen"].update(length_mm=20.0, depth_mm=20.0, height_mm=40.0)
+    scene = tmp_path / "triaxial_small.toml"
+    scene.write_text(tomli_w.dumps(data))
+    ref, plain, out = tmp_path / "ref", tmp_path / "plain", tmp_path / "killed"
+    run_cli("run", scene, "--out", ref, "--no-progress", "--checkpoint-every", 1000)
+    run_cli("run", scene, "--out", plain, "--no-progress")
+    step = _run_and_kill(scene, out, kill_after=2000, timeout=300.0)
+    assert step < 3795    # in the hydrostatic stage: 15 axial periods of 25.3 us at dt = 1e-7 s
+    run_cli("resume", out, "--no-progress", "--checkpoint-every", 1000)
+    for f in ("load.csv", "breaks.csv"):
+        assert (plain / f).read_bytes() == (ref / f).read_bytes(), f
+        assert (out / f).read_bytes() == (ref / f).read_bytes(), f
