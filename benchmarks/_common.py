@@ -27,6 +27,24 @@ def scene_variant(scene_file: Path, updates: dict, directory: Path, name: str) -
     return out
 
 
+#: the paper's beam, and its sphere count, which benchmarks scale to a target count
+PAPER = ROOT / "inputs" / "three_point_bending_paper.toml"
+PAPER_SPHERES = 30577
+
+
+def scaled_paper(n: int, steps: int, directory: Path, extra: dict | None = None) -> Path:
+    """The paper's beam scaled in all three dimensions to about ``n`` spheres (sphere sizes unchanged), run for
+    ``steps`` loading steps without post-peak steps; ``extra`` scene updates on top."""
+    from eild_lmp.scene import load_scene, merge_updates
+
+    base = load_scene(PAPER).specimen
+    f = (n / PAPER_SPHERES) ** (1 / 3)
+    upd = {"specimen": {"length_mm": base.length_mm * f, "height_mm": base.height_mm * f,
+                        "depth_mm": base.depth_mm * f},
+           "solver": {"max_steps": steps}, "loading": {"stop": {"post_steps": 0}}}
+    return scene_variant(PAPER, merge_updates(upd, extra or {}), directory, f"n{n}")
+
+
 def parse_settings(items: list[str]) -> dict:
     """``--set section.key=value`` options as scene updates (values read as TOML when they look like it)."""
     import tomllib

@@ -21,10 +21,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from _common import ROOT, scene_variant, table
-
-PAPER = ROOT / "inputs" / "three_point_bending_paper.toml"
-PAPER_SPHERES = 30577
+from _common import scaled_paper, table
 
 CHILD = """
 import sys
@@ -57,18 +54,10 @@ def main() -> None:
     ap.add_argument("--sort-every", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=1)
     args = ap.parse_args()
-    from eild_lmp.scene import load_scene
-
-    base = load_scene(PAPER).specimen
     tmp = Path(tempfile.mkdtemp(prefix="eild_order_"))
     rows = []
     for n in map(int, args.particles.split(",")):
-        f = (n / PAPER_SPHERES) ** (1 / 3)
-        upd = {"specimen": {"length_mm": base.length_mm * f, "height_mm": base.height_mm * f,
-                            "depth_mm": base.depth_mm * f},
-               "solver": {"max_steps": args.steps}, "loading": {"stop": {"post_steps": 0}},
-               "output": {"figures": False}}
-        sc = scene_variant(PAPER, upd, tmp, f"n{n}")
+        sc = scaled_paper(n, args.steps, tmp, {"output": {"figures": False}})
         us = {0: [], args.sort_every: []}
         for k in range(args.repeats):
             for every in (0, args.sort_every) if k % 2 == 0 else (args.sort_every, 0):

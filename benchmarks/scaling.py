@@ -18,10 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from _common import BIN, ROOT, run, scene_variant, table
-
-PAPER = ROOT / "inputs" / "three_point_bending_paper.toml"
-PAPER_SPHERES = 30577
+from _common import BIN, run, scaled_paper, table
 
 
 def timed_child(cmd: list[str]) -> tuple[float, float]:
@@ -41,17 +38,10 @@ def main() -> None:
     ap.add_argument("--ranks", default="1,2")
     ap.add_argument("--steps", type=int, default=500)
     args = ap.parse_args()
-    from eild_lmp.scene import load_scene
-
-    base = load_scene(PAPER).specimen
     tmp = Path(tempfile.mkdtemp(prefix="eild_scaling_"))
     rows = []
     for n in map(int, args.particles.split(",")):
-        f = (n / PAPER_SPHERES) ** (1 / 3)
-        upd = {"specimen": {"length_mm": base.length_mm * f, "height_mm": base.height_mm * f,
-                            "depth_mm": base.depth_mm * f},
-               "solver": {"max_steps": args.steps}, "loading": {"stop": {"post_steps": 0}}}
-        sc = scene_variant(PAPER, upd, tmp, f"n{n}")
+        sc = scaled_paper(n, args.steps, tmp)
         deck_wall, deck_mb = timed_child([str(BIN / "eild-lmp"), "deck", str(sc), "--out", str(tmp / f"deck{n}")])
         for ranks in map(int, args.ranks.split(",")):
             s = run(sc, ranks, tmp / f"n{n}_np{ranks}")

@@ -45,7 +45,7 @@ _TRIGGER_FUNC = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int64)
 
 #: setup.lmp's own stop-rule fixes, replaced by the StopRule reporter (their vectors do not
 #: survive a restart and are resized wrongly by the init of a mid-run write_restart)
-DECK_STOP_FIXES = ("persist", "brkpeak", "smpeak", "smooth")
+DECK_STOP_FIXES = ("persist", "deflpeak", "brkpeak", "smpeak", "smooth")
 
 
 class Engine:
@@ -103,8 +103,9 @@ class Engine:
             raise RunFailedError(f"LAMMPS could not set up the deck {setup_file}: {err}") from err
         # the StopRule reporter decides (its state survives checkpoints); fix halt only acts
         self.lmp.command("variable stopnow equal v_abort>0")
-        for fix_id in ("deflpeak",) * bool(plan.loading.stop_travel_factor) + DECK_STOP_FIXES:
-            self.lmp.command(f"unfix {fix_id}")
+        for fix_id in DECK_STOP_FIXES:
+            if self.lmp.has_id("fix", fix_id):    # deflpeak: only a test that stops on the travel has it
+                self.lmp.command(f"unfix {fix_id}")
         self.brk_every = int(self.lmp.extract_variable("brk_every"))
         self._breaks = BreakReader(self, self.law, specimen)
         self._probe: BondProbe | None = None

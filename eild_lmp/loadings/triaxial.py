@@ -201,20 +201,20 @@ class Triaxial(Ucs):
         # the platen's travel since the confinement ended (negative before; the servo's travel not counted)
         return f"-v_pz-{_g(plan.piston_velocity * plan.geometry.confinement_time)}"
 
+    def jacket(self, specimen, geometry: TriaxialGeometry) -> np.ndarray:
+        """The jacket's spheres (0-based): the mantle's outermost held sphere of each patch."""
+        r = specimen.packing.radii
+        return geometry.mantle(specimen.packing.positions, r, held_spheres(len(r), specimen.bonds.id1, specimen.bonds.id2))
+
     def system_section(self, specimen, plan) -> str:
-        g = plan.geometry
-        x, r = specimen.packing.positions, specimen.packing.radii
-        held = held_spheres(len(r), specimen.bonds.id1, specimen.bonds.id2)
         return super().system_section(specimen, plan) + (
             f"# ---- the jacket: the outermost sphere with at least {MIN_JACKET_BONDS} bonds of each patch (about a "
-            "sphere diameter wide) of the mantle\n" + id_group("jacket", g.mantle(x, r, held)))
+            "sphere diameter wide) of the mantle\n" + id_group("jacket", self.jacket(specimen, plan.geometry)))
 
     def deck_section(self, specimen, plan) -> str:
         g = plan.geometry
-        x, r = specimen.packing.positions, specimen.packing.radii
-        held = held_spheres(len(r), specimen.bonds.id1, specimen.bonds.id2)
         # each patch's area: the mantle shared among the patches that hold a sphere
-        a = math.pi * g.diameter * g.height / len(g.mantle(x, r, held))
+        a = math.pi * g.diameter * g.height / len(self.jacket(specimen, g))
         vf = follow_speed(plan.piston_velocity)
         ramp = (f"{_g(g.confining)}*ternary(step*dt<{_g(g.ramp_time)},step*dt/{_g(g.ramp_time)},1.0)"
                 if g.ramp_time > 0 else _g(g.confining))
