@@ -139,6 +139,16 @@ class RunPlan:
 
         return bond_law(self.bond_law)
 
+    @property
+    def stop_armed_step(self) -> int:
+        """The first step at which the stop rule counts the smoothed load: its window full of the loading's records.
+
+        A stage before the loading (the triaxial confinement, :meth:`LoadingTest.approach_time`) carries
+        only the noise of a load held at zero, which the rule must not take for a peak.
+        """
+        approach = float(self.loading.approach_time(self.geometry))
+        return self.record_every * self.smooth_records + (int(math.ceil(approach / self.dt)) if approach else 0)
+
     def time_step_note(self) -> str:
         """The time step against its critical estimate, for messages about instability."""
         return (f"dt = {self.dt:.4g} s, critical step {self.dt_critical:.4g} s "

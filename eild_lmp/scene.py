@@ -315,8 +315,8 @@ class LoadingConfig(_Section):
     confining_MPa: Annotated[float, Field(ge=0, le=1000)] = Field(
         0.0,
         description="triaxial: the confining pressure sigma_3 (> 0): on the mantle as a jacket (the mantle is cut "
-        "into patches about a sphere diameter wide, and each patch's pressure pushes its outermost sphere with at "
-        "least 3 bonds towards the axis), on the ends by the platens (the upper one servo-held at p A until the "
+        "into patches about a sphere diameter wide, and each patch's pressure pushes its outermost sphere, bonded "
+        "or loose, towards the axis), on the ends by the platens (the upper one servo-held at p A until the "
         "hydrostatic stage ends) [MPa]",
     )
     confining_ramp_periods: Annotated[float, Field(ge=0, le=1000)] = Field(

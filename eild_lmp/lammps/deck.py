@@ -202,7 +202,7 @@ fix             rec all ave/time {re} 1 {re} v_t v_defl v_load{rec_cols} v_broke
 # with at least {plan.min_breaks} break(s) since that peak (a drop without new damage, e.g. while the
 # loaders seat, does not stop the test). `abort` is set by the eild-lmp runner's stability guard.
 fix             smooth all ave/time {re} 1 {re} v_load ave window {plan.smooth_records}
-variable        smfull equal step>={re * plan.smooth_records}
+variable        smfull equal step>={plan.stop_armed_step}
 variable        smgated equal f_smooth*v_smfull
 fix             smpeak all vector {re} v_smgated
 variable        peak equal max(f_smpeak)

@@ -180,7 +180,7 @@ class StopRule(Reporter):
     It is setup.lmp's rule step for step (``fix ave/time ... ave window``
     arithmetic included: a running total to which each sample is added and
     from which the oldest is taken): the load averaged over ``smooth_records``
-    records, counted once the window is full; its peak; the broken count when
+    records, counted once the window is full of the loading's records (``plan.stop_armed_step``); its peak; the broken count when
     the peak was last set; a record is "below" when the average is under
     ``stop_fraction`` of the peak with ``min_breaks`` breaks since it; the run
     stops when the last ``persist_records`` records are all below. A test with a
@@ -201,6 +201,7 @@ class StopRule(Reporter):
         self.stopped_at: int | None = None
         self.travel = plan.loading.stop_travel_factor
         self.defl_at_peak = 0.0
+        self.armed_step = plan.stop_armed_step
 
     @staticmethod
     def _window(buf, i, full, total, x):
@@ -216,7 +217,7 @@ class StopRule(Reporter):
     def on_step(self, eng: Engine, step: int) -> None:
         load, broken = eng.variable("load"), eng.variable("broken")  # collective
         self.iwin, self.full, self.total, smooth = self._window(self.window, self.iwin, self.full, self.total, load)
-        gated = step >= self.every * self.n
+        gated = step >= self.armed_step
         self.peak = max(self.peak, smooth if gated else 0.0)
         defl = eng.variable("defl") if self.travel else 0.0  # collective
         if gated and smooth >= self.peak:

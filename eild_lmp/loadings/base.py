@@ -95,21 +95,29 @@ class PeakResults:
     i_peak_smoothed: int
 
 
-def find_peak(load_N: np.ndarray, smooth_records: int) -> PeakResults:
-    """The raw peak and the peak of the trailing mean, counted once its window is full."""
+def find_peak(load_N: np.ndarray, smooth_records: int, start: int = 0) -> PeakResults:
+    """The raw peak and the peak of the trailing mean, counted once its window is full, from record ``start`` on.
+
+    Records before ``start`` (a stage before the loading, e.g. the triaxial confinement) are not
+    candidates; the trailing mean counts once its window lies after ``start``.
+    """
     p = np.asarray(load_N, float)
-    i = int(np.nanargmax(p))
+    start = min(max(int(start), 0), len(p) - 1)
+    i = start + int(np.nanargmax(p[start:]))
     sm = trailing_mean(p, smooth_records)
-    full = np.arange(len(p)) >= smooth_records - 1
-    j = int(np.argmax(np.where(full, sm, -np.inf))) if np.any(full) else int(np.argmax(sm))
+    full = np.arange(len(p)) >= start + smooth_records - 1
+    j = int(np.argmax(np.where(full, sm, -np.inf))) if np.any(full) else start + int(np.argmax(sm[start:]))
     return PeakResults(float(p[i]), i, float(sm[j]), j)
 
 
-def peak_summary(load: pd.DataFrame, smooth_records: int, displacement: str) -> dict:
-    """Peak load (raw and smoothed), its step, time and displacement; with ``axial_stress_MPa``, the peak stress."""
+def peak_summary(load: pd.DataFrame, smooth_records: int, displacement: str, start: int = 0) -> dict:
+    """Peak load (raw and smoothed), its step, time and displacement; with ``axial_stress_MPa``, the peak stress.
+
+    The peak is sought from record ``start`` on (:func:`find_peak`).
+    """
     if len(load) == 0:
         return {"peak_load_N": float("nan")}
-    pk = find_peak(load["load_N"].to_numpy(float), smooth_records)
+    pk = find_peak(load["load_N"].to_numpy(float), smooth_records, start)
     i, j = pk.i_peak, pk.i_peak_smoothed
     out = {
         "peak_load_N": pk.peak,

@@ -77,11 +77,11 @@ class TriaxialGeometry(UcsGeometry):
         """The hydrostatic stage's length [s]."""
         return self.ramp_time + self.hold_time
 
-    def mantle(self, positions: np.ndarray, radii: np.ndarray, held: np.ndarray) -> np.ndarray:
+    def mantle(self, positions: np.ndarray, radii: np.ndarray) -> np.ndarray:
         """The mantle's jacket spheres, one per patch: :func:`membrane_patches` over
         (angle, height) with the outer surface's distance from the axis as the height above the patch, among
-        the ``held`` spheres (boolean mask, :func:`held_spheres`) within one largest diameter of the mantle (a
-        patch with none of them is a hollow the membrane spans)."""
+        the spheres within one largest diameter of the mantle (a patch with none of them is a hollow the
+        membrane spans)."""
         rho = np.hypot(positions[:, 0] - self.xc, positions[:, 1] - self.yc)
         theta = np.arctan2(positions[:, 1] - self.yc, positions[:, 0] - self.xc) + math.pi
         d = 2.0 * float(np.mean(radii))
@@ -90,7 +90,7 @@ class TriaxialGeometry(UcsGeometry):
         it = np.minimum((theta / (2.0 * math.pi) * n_theta).astype(np.int64), n_theta - 1)
         iz = np.clip(((positions[:, 2] - self.z_bottom) / self.height * n_z).astype(np.int64), 0, n_z - 1)
         near = rho + radii >= 0.5 * self.diameter - 2.0 * float(radii.max())
-        return membrane_patches(it * n_z + iz, rho + radii, held & near)
+        return membrane_patches(it * n_z + iz, rho + radii, near)
 
 
 def follow_speed(piston_velocity: float) -> float:
@@ -103,22 +103,8 @@ def follow_speed(piston_velocity: float) -> float:
     return max(1.0, 10.0 * float(piston_velocity))
 
 
-#: a jacket sphere needs this many bonds: three springs hold a sphere against a force of any direction
-MIN_JACKET_BONDS = 3
-
-
-def held_spheres(n: int, id1: np.ndarray, id2: np.ndarray, min_bonds: int = MIN_JACKET_BONDS) -> np.ndarray:
-    """Which of ``n`` spheres the bonds ``(id1, id2)`` (0-based) hold in place: at least ``min_bonds`` bonds each.
-
-    A sphere with fewer bonds sits loose in a hollow of the surface: a constant jacket force on it
-    would push it through the hollow and break what holds it, so the membrane spans it and presses
-    on the held spheres around it.
-    """
-    return np.bincount(np.concatenate([id1, id2]).astype(np.int64), minlength=n) >= min_bonds
-
-
-def membrane_patches(patch: np.ndarray, height: np.ndarray, held: np.ndarray | None = None) -> np.ndarray:
-    """Where a membrane pressed on a packing touches it: the outermost held sphere of each patch.
+def membrane_patches(patch: np.ndarray, height: np.ndarray, reach: np.ndarray | None = None) -> np.ndarray:
+    """Where a membrane pressed on a packing touches it: the outermost sphere of each patch.
 
     Parameters
     ----------
@@ -127,18 +113,18 @@ def membrane_patches(patch: np.ndarray, height: np.ndarray, held: np.ndarray | N
     height : (n,) float
         How far each sphere reaches out of the specimen (the outer surface's distance from
         the axis, its height) [m].
-    held : (n,) bool, optional
-        The spheres the membrane may press on (default all).
+    reach : (n,) bool, optional
+        The spheres near enough to the surface for the membrane to touch (default all).
 
     Returns
     -------
     ndarray of int
-        The sorted 0-based indices of the outermost held sphere of each patch that has one;
-        each patch's pressure acts on that sphere only, as a membrane spans the hollows
-        between them (a patch without a held sphere is such a hollow).
+        The sorted 0-based indices of the outermost sphere within reach of each patch that
+        has one; each patch's pressure acts on that sphere only, as a membrane spans the
+        hollows between them (a patch without a sphere within reach is such a hollow).
     """
     patch, height = np.asarray(patch), np.asarray(height, float)
-    pool = np.arange(len(patch)) if held is None else np.flatnonzero(held)
+    pool = np.arange(len(patch)) if reach is None else np.flatnonzero(reach)
     order = pool[np.lexsort((-height[pool], patch[pool]))]
     first = np.ones(len(order), bool)
     first[1:] = patch[order][1:] != patch[order][:-1]
@@ -202,14 +188,17 @@ class Triaxial(Ucs):
         return f"-v_pz-{_g(plan.piston_velocity * plan.geometry.confinement_time)}"
 
     def jacket(self, specimen, geometry: TriaxialGeometry) -> np.ndarray:
-        """The jacket's spheres (0-based): the mantle's outermost held sphere of each patch."""
-        r = specimen.packing.radii
-        return geometry.mantle(specimen.packing.positions, r, held_spheres(len(r), specimen.bonds.id1, specimen.bonds.id2))
+        """The jacket's spheres (0-based): the mantle's outermost sphere of each patch, bonded or loose.
+
+        A membrane presses on whatever sphere it touches; a loose one it did not press would be
+        unconfined (and was thrown out of the box at a 20 MPa rupture, docs/labtests.md). The follow
+        speed, not the bonds, keeps a pressed sphere from being thrown inward.
+        """
+        return geometry.mantle(specimen.packing.positions, specimen.packing.radii)
 
     def system_section(self, specimen, plan) -> str:
         return super().system_section(specimen, plan) + (
-            f"# ---- the jacket: the outermost sphere with at least {MIN_JACKET_BONDS} bonds of each patch (about a "
-            "sphere diameter wide) of the mantle\n" + id_group("jacket", self.jacket(specimen, plan.geometry)))
+            "# ---- the jacket: the outermost sphere of each patch (about a sphere diameter wide) of the mantle\n" + id_group("jacket", self.jacket(specimen, plan.geometry)))
 
     def deck_section(self, specimen, plan) -> str:
         g = plan.geometry
@@ -227,19 +216,11 @@ variable        pconf equal {ramp}
 variable        ftarget equal v_pconf*{_g(g.area)}
 # the load is the deviatoric one: the platen's force beyond p A
 variable        pload equal f_w_top[3]-v_ftarget
-variable        jrho atom sqrt((x-{_g(g.xc)})^2+(y-{_g(g.yc)})^2)
-variable        jux atom -(x-{_g(g.xc)})/v_jrho
-variable        juy atom -(y-{_g(g.yc)})/v_jrho
 # the membrane follows the surface at up to {vf:.6g} m/s: a sphere that leaves it faster (thrown into an opening crack
-# at the rupture) leaves the membrane behind, and carries no pressure until it slows down
-variable        jon atom (vx*v_jux+vy*v_juy)<{_g(vf)}
-variable        jfx atom v_pconf*{_g(a)}*v_jux*v_jon
-variable        jfy atom v_pconf*{_g(a)}*v_juy*v_jon
-fix             jacket jacket addforce v_jfx v_jfy 0.0
-# how many jacket spheres left the membrane behind at a record
-variable        joff atom 1-v_jon
-compute         joff jacket reduce sum v_joff
-variable        jreleased equal c_joff
+# at the rupture) leaves the membrane behind, and carries no pressure until it slows down (the plugin's fix;
+# f_jacket: how many jacket spheres left the membrane behind now)
+fix             jacket jacket eild/jacket {_g(g.xc)} {_g(g.yc)} pconf {_g(a)} {_g(vf)}
+variable        jreleased equal f_jacket
 """
 
     def record_columns(self, plan) -> tuple[str, str]:
@@ -329,4 +310,4 @@ def confinement_validity(v: dict, breaks: pd.DataFrame, step_at_peak: int, step0
             "criteria": {**v["criteria"], "max_confinement_share": max_share}}
 
 
-__all__ = ["Triaxial", "TriaxialGeometry", "confinement_validity", "envelope_loading", "follow_speed", "held_spheres", "membrane_patches"]
+__all__ = ["Triaxial", "TriaxialGeometry", "confinement_validity", "envelope_loading", "follow_speed", "membrane_patches"]

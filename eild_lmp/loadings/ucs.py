@@ -233,7 +233,7 @@ variable        gauge equal 1-(c_zg_hi-c_zg_lo)/{_g(z_hi - z_lo)}
         from eild_lmp.labtests.stress_strain import crack_thresholds, elastic_constants
 
         g = plan.geometry
-        out = peak_summary(load, plan.smooth_records, "displacement_mm")
+        out = peak_summary(load, plan.smooth_records, "displacement_mm", self.loading_start(load, plan))
         out.update({"height_mm": g.height * 1e3, "area_mm2": g.area * 1e6,
                     "diameter_mm": g.diameter * 1e3 if g.shape == "cylinder" else None})
         if "step_at_peak" not in out:

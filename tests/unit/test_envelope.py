@@ -7,7 +7,7 @@ import pytest
 
 from eild_lmp.errors import InputError
 from eild_lmp.labtests.envelope import fit_hoek_brown, fit_mohr_coulomb
-from eild_lmp.loadings.triaxial import held_spheres, membrane_patches
+from eild_lmp.loadings.triaxial import membrane_patches
 
 
 def _mc_sigma1(s3, phi_deg, c):
@@ -57,19 +57,14 @@ def test_envelopes_refuse_points_that_define_none(s3, s1, what):
         fit_mohr_coulomb(s3, s1)
 
 
-def test_membrane_presses_on_the_outermost_held_sphere_of_each_patch():
+def test_membrane_presses_on_the_outermost_sphere_within_reach_of_each_patch():
     patch = np.array([0, 0, 0, 1, 1, 2])
     height = np.array([1.0, 3.0, 2.0, 5.0, 4.0, 1.0])
     assert membrane_patches(patch, height).tolist() == [1, 3, 5]
-    held = np.array([True, False, True, False, True, True])
-    assert membrane_patches(patch, height, held).tolist() == [2, 4, 5]
-    # a patch without a held sphere is a hollow the membrane spans
+    reach = np.array([True, False, True, False, True, True])
+    assert membrane_patches(patch, height, reach).tolist() == [2, 4, 5]
+    # a patch without a sphere within reach is a hollow the membrane spans
     assert membrane_patches(np.array([0, 1, 2]), np.ones(3), np.array([True, True, False])).tolist() == [0, 1]
-
-
-def test_a_sphere_needs_three_bonds_to_hold_the_jacket():
-    id1, id2 = np.array([0, 0, 0, 1, 1]), np.array([1, 2, 3, 2, 3])
-    assert held_spheres(5, id1, id2).tolist() == [True, True, False, False, False]
 
 
 def test_an_envelope_derives_a_ucs_case_at_zero_and_triaxial_cases_elsewhere(tmp_path):

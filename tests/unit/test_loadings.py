@@ -139,9 +139,8 @@ def test_a_triaxial_test_needs_a_confinement_and_loads_between_flat_platens():
 
 
 def test_a_triaxial_deck_confines_before_the_platen_moves():
-    """The hydrostatic stage: the jacket on the mantle's outermost held spheres, the upper platen servo-held at
+    """The hydrostatic stage: the jacket on the mantle's outermost spheres, the upper platen servo-held at
     p A until the confinement ends; the load is the platen's force beyond p A, the displacement counts from then."""
-    from eild_lmp.loadings.triaxial import held_spheres
     from eild_lmp.model.specimen import build_specimen
     from eild_lmp.plan import make_plan
 
@@ -158,14 +157,16 @@ def test_a_triaxial_deck_confines_before_the_platen_moves():
                                                    "confining_ramp_periods": None, "confining_hold_periods": None}}), sp)
     assert plan.max_steps - ucs.max_steps == int(np.ceil(15 * period / plan.dt))
     x, r = sp.packing.positions, sp.packing.radii
-    held = held_spheres(len(r), sp.bonds.id1, sp.bonds.id2)
-    mantle = g.mantle(x, r, held)
-    assert held[mantle].all() and len(mantle) > 0.2 * len(x)
-    rho = np.hypot(x[mantle, 0] - g.xc, x[mantle, 1] - g.yc) + r[mantle]
-    assert rho.min() >= 0.5 * g.diameter - 2 * r.max()
+    mantle = test.jacket(sp, g)
+    assert len(mantle) > 0.2 * len(x)
+    rho = np.hypot(x[:, 0] - g.xc, x[:, 1] - g.yc) + r
+    assert rho[mantle].min() >= 0.5 * g.diameter - 2 * r.max()
+    # loose spheres too: the membrane presses on whatever it touches, bonded or not
+    nb = np.bincount(np.concatenate([sp.bonds.id1, sp.bonds.id2]), minlength=len(r))
+    assert (nb[mantle] < 3).any()
     deck = test.deck_section(sp, plan)
     assert test.displacement(plan) == f"-v_pz-{0.03 * g.confinement_time!r}"
-    assert "fix             jacket jacket addforce v_jfx v_jfy 0.0" in deck
+    assert f"fix             jacket jacket eild/jacket {g.xc!r} {g.yc!r} pconf " in deck
     assert f"servo ftarget 1.0 {g.confinement_time!r} {g.confining * g.area!r}" in deck
     assert f"variable        ftarget equal v_pconf*{g.area!r}" in deck
     assert deck.index("variable        pload equal f_w_top[3]-v_ftarget") > deck.index("variable        pload equal f_w_top[3]\n")
@@ -220,6 +221,10 @@ def test_trailing_mean_peak():
     pk = find_peak(p, 3)
     assert (pk.peak, pk.i_peak) == (5.0, 2)
     assert pk.peak_smoothed == pytest.approx(trailing_mean(p, 3)[2:].max())
+    # from record 3 on (a stage before the loading not a candidate): its window counts from record 5
+    late = find_peak(p, 3, start=3)
+    assert (late.peak, late.i_peak) == (2.0, 3) and late.i_peak_smoothed == 5
+    assert late.peak_smoothed == pytest.approx(trailing_mean(p, 3)[5])
 
 
 def test_id_group_is_one_based_and_wraps():

@@ -22,7 +22,7 @@ class _Engine:
 
 
 PLAN = SimpleNamespace(record_every=10, smooth_records=3, stop_fraction=0.5, persist_records=2, min_breaks=5,
-                       loading=SimpleNamespace(stop_travel_factor=None))
+                       loading=SimpleNamespace(stop_travel_factor=None), stop_armed_step=30)
 
 
 def _loads():
@@ -75,6 +75,21 @@ def test_a_residual_load_stops_on_the_travel_beyond_the_peak():
     assert eng.stopped == "stop_rule" and k + 1 == 32
     state = copy.deepcopy(rule.checkpoint(eng))
     assert state["defl_at_peak"] == 20.0 and "defl_at_peak" not in StopRule(PLAN).checkpoint(eng)
+
+
+def test_the_stop_rule_ignores_a_stage_before_the_loading():
+    # a triaxial confinement: 20 records of a deviatoric load near zero that rises to 2 N and falls back,
+    # with breaks; then the loading as above
+    pre = np.concatenate([np.linspace(0, 2, 10), np.linspace(2, 0, 10)])
+    up, down = np.linspace(5, 100, 20), np.linspace(95, 10, 20)
+    loads = np.concatenate([pre, up, down])
+    broken = np.concatenate([np.arange(20), 20 + np.zeros(20), 20 + np.arange(1, 21)]).astype(float)
+    # armed from step 0's window on, the noise is a peak and its breaks stop the run in the stage
+    assert _drive(StopRule(PLAN), _Engine(), loads, broken) < 20
+    plan = SimpleNamespace(**{**vars(PLAN), "stop_armed_step": 200 + 30})
+    rule, eng = StopRule(plan), _Engine()
+    k = _drive(rule, eng, loads, broken)
+    assert eng.stopped == "stop_rule" and k > 40 and rule.peak > 90
 
 
 def test_a_restored_stop_rule_stops_where_the_unbroken_one_does():

@@ -1,7 +1,8 @@
-/* eild-lmp: registers bond_style jcfpm, its helper fixes, the AE energy fix, the polygon wall, the force carry and the predicted-velocity damping with LAMMPS (plugin load). */
+/* eild-lmp: registers bond_style jcfpm, its helper fixes, the AE energy fix, the polygon wall, the force carry, the predicted-velocity damping and the triaxial jacket with LAMMPS (plugin load). */
 #include "bond_jcfpm.h"
 #include "fix_carry.h"
 #include "fix_damping_predicted.h"
+#include "fix_jacket.h"
 #include "fix_jcfpm_ae.h"
 #include "fix_jcfpm_breaks.h"
 #include "fix_jcfpm_state.h"
@@ -58,6 +59,11 @@ static Fix *carry_creator(LAMMPS *lmp, int argc, char **argv)
   return new FixCarry(lmp, argc, argv);
 }
 
+static Fix *jacket_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixJacket(lmp, argc, argv);
+}
+
 static Fix *damping_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixDampingPredicted(lmp, argc, argv);
@@ -106,5 +112,10 @@ extern "C" void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "eild/damping";
   plugin.info = "eild-lmp: Cundall's local damping with the predicted velocity (Yade's NewtonIntegrator)";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &damping_creator;
+  (*reg)(&plugin, lmp);
+
+  plugin.name = "eild/jacket";
+  plugin.info = "eild-lmp: the triaxial test's membrane pressure on the mantle spheres";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &jacket_creator;
   (*reg)(&plugin, lmp);
 }
