@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any, Sequence, TypeVar
 
 from eild_lmp.errors import EildError, InputError, RunFailedError, RunInterruptedError
+from eild_lmp.loadings.validity import Validity
 from eild_lmp.rundir import ended_summary, run_status
 from eild_lmp.scene import Scene
 
@@ -158,9 +159,9 @@ def run_case(scene: Scene, rd: Path, comm, say, label: str, checkpoint_every: in
             logger.warning(f"{label}: AE analysis failed: {err}")
     if comm.Get_rank() == 0:
         s = ended_summary(rd) or {}
-        v = s.get("validity") or {}
+        v = Validity.of(s)
         say(f"{label}: completed, peak {s.get('peak_load_N', float('nan')):.1f} N, "
-            + ("valid" if v.get("valid") else "INVALID: " + "; ".join(v.get("reasons", ["no validity"]))))
+            + (("valid" if v.valid else "INVALID: " + "; ".join(v.reasons)) if v else "INVALID: no validity"))
     return "completed"
 
 

@@ -230,7 +230,8 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     max_defl = geom.height / 40.0 if stop.max_deflection_mm == "auto" else stop.max_deflection_mm * 1e-3
     # a ramped start travels T/2 less by any time after the ramp T (without one, the original expression:
     # its rounding sets the step count of every existing scene)
-    ramp = float(load.piston_ramp_periods * test.period(geom, young, rho))
+    motion = test.loader_motion(load)
+    ramp = float(motion["ramp_periods"] * test.period(geom, young, rho))
     max_steps = int(math.ceil((max_defl / load.piston_velocity_m_s + 0.5 * ramp) / dt)) if ramp else int(
         math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
     approach = float(test.approach_time(geom))
@@ -307,10 +308,10 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         sphere_ks_over_kn=float(nu_s),
         elastic_zone_radius=float(test.elastic_zone_radius(geom, load)),
         loader_facets=test.facet_contacts(load),
-        engagement_velocity=float(load.engagement_velocity_m_s) if load.support_engagement else 0.0,
+        engagement_velocity=float(motion["engagement_velocity"]),
         test=load.test,
-        support_mu=0.0 if load.rolling_loaders in ("supports", "all") else float(mu_w),
-        piston_mu=0.0 if load.rolling_loaders in ("piston", "all") else float(mu_w),
+        support_mu=0.0 if motion["supports_roll"] else float(mu_w),
+        piston_mu=0.0 if motion["piston_rolls"] else float(mu_w),
         piston_ramp=ramp,
     )
 

@@ -35,6 +35,7 @@ from pydantic import (
     model_validator,
 )
 
+from eild_lmp.config import Auto, Section
 from eild_lmp.errors import InputError
 from eild_lmp.loadings import TESTS
 
@@ -49,35 +50,7 @@ def _inf_or_positive(value: Any) -> Any:
 
 
 ShapeValue = Annotated[float, Field(gt=0, allow_inf_nan=True), BeforeValidator(_inf_or_positive)]
-Auto = Literal["auto"]
-
-
-class _Section(BaseModel):
-    # finite numbers only (dt_s = inf passed as a positive float); booleans are no numbers (pydantic's lax
-    # mode reads young_GPa = true as 1.0)
-    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True, allow_inf_nan=False)
-
-    @model_validator(mode="before")
-    @classmethod
-    def _no_booleans_as_numbers(cls, data):
-        if isinstance(data, dict):
-            for key, value in data.items():
-                field = cls.model_fields.get(key)
-                if isinstance(value, bool) and field is not None and not _takes_bool(field.annotation):
-                    raise ValueError(f"{key} = {str(value).lower()}: a boolean where a number or a word is expected")
-        return data
-
-
-def _takes_bool(annotation) -> bool:
-    """Whether a field's type admits a boolean (bool itself, or a union or annotation holding it)."""
-    import typing
-
-    if annotation is bool:
-        return True
-    return any(_takes_bool(a) for a in typing.get_args(annotation))
-
-
-class SpecimenConfig(_Section):
+class SpecimenConfig(Section):
     """Geometry and packing of the bonded specimen (lengths in mm)."""
 
     length_mm: PositiveFloat = Field(description="beam length along its axis [mm]")
@@ -156,7 +129,7 @@ class SpecimenConfig(_Section):
         return self
 
 
-class MaterialConfig(_Section):
+class MaterialConfig(Section):
     """Micro-parameters of the bonds (paper Table 1 units)."""
 
     young_GPa: Annotated[float, Field(gt=0, le=2000)] = Field(
@@ -174,7 +147,7 @@ class MaterialConfig(_Section):
     )
 
 
-class HeterogeneityConfig(_Section):
+class HeterogeneityConfig(Section):
     """Per-bond cross-section factor alpha_w (Weibull, EILD, or a file)."""
 
     weibull_shape: ShapeValue | None = Field(
@@ -219,228 +192,37 @@ class HeterogeneityConfig(_Section):
         return self
 
 
-class StopConfig(_Section):
-    """When the loading stops."""
-
-    post_peak_fraction: Annotated[float, Field(gt=0, lt=1)] = Field(
-        0.5, description="stop when the smoothed load falls below this fraction of its peak"
-    )
-    smoothing_window_ms: Union[Auto, PositiveFloat] = Field(
-        "auto", description="trailing moving-average window [ms]; auto = the test's slowest elastic period "
-        "(three-point bending: the first flexural period; the others: the axial period 2 H / vp)"
-    )
-    persist_records: PositiveInt = Field(5, description="consecutive records below the threshold")
-    min_breaks: NonNegativeInt = Field(1, description="bonds that must have broken since the smoothed peak")
-    max_deflection_mm: Union[Auto, PositiveFloat] = Field(
-        "auto", description="hard stop at this piston travel [mm]; auto = height/40"
-    )
-    post_steps: Union[Auto, NonNegativeInt] = Field(
-        "auto", description="steps run after the stop to close AE windows; auto = 2 windows"
-    )
-
-
-class ValidityConfig(_Section):
-    """When a three-point bending run counts as a valid flexural test (eild_lmp.loadings.flexural_validity)."""
-
-    midspan_min_fraction: Annotated[float, Field(ge=0, le=1)] = Field(
-        0.8, description="least share of the post-peak breaks within H/2 of mid-span"
-    )
-    support_min_share: Annotated[float, Field(ge=0, le=2)] = Field(
-        0.8, description="least ratio of a support's reaction to half the load up to the peak (averaged)"
-    )
-    loader_zone_max_fraction: Annotated[float, Field(ge=0, le=1)] = Field(
-        0.1, description="largest share of the pre-peak breaks near a loader"
-    )
-    loader_zone_radii: PositiveFloat = Field(
-        2.0, description="'near a loader': within this many loader radii of its contact line"
-    )
-    support_from_load_fraction: Annotated[float, Field(gt=0, lt=1)] = Field(
-        0.5, description="check the support reactions from this share of the pre-peak load on"
-    )
+def _keys_of_the_test(data: Any) -> Any:
+    """Another test's key set away from its default is an error; at its default it is dropped (a scene dumped
+    by an earlier version, or derived from another test's scene, may hold it)."""
+    if not isinstance(data, dict) or data.get("test") not in TESTS:
+        return data  # the union names a missing or unknown test
+    test = data["test"]
+    own = TESTS[test].config.model_fields
+    kept, foreign = {}, {}
+    for key, value in data.items():
+        owners = [name for name, cls in TESTS.items() if key in cls.config.model_fields]
+        if key in own or not owners:
+            kept[key] = value  # the test's key, or an unknown one (the model names it)
+            continue
+        default = TESTS[owners[0]].config.model_fields[key].get_default(call_default_factory=True)
+        if value != (default.model_dump() if isinstance(default, BaseModel) else default):
+            foreign[key] = owners
+    if foreign:
+        first = next(iter(foreign))
+        hint = TESTS[test].config.foreign_hints.get(first)
+        raise ValueError(f"test = {test!r} has no {', '.join(foreign)} (keys of test = "
+                         + " or ".join(repr(t) for t in foreign[first]) + ")" + (f": {hint}" if hint else ""))
+    return kept
 
 
-#: the loading tests (one class each in eild_lmp.loadings, which declares them) and the specimen
-#: shapes each accepts
-TEST_SHAPES: dict[str, tuple[str, ...]] = {name: cls.specimen_shapes for name, cls in TESTS.items()}
-#: [loading] keys that belong to some tests only (the others refuse them), and those tests
-TEST_ONLY_KEYS: dict[str, tuple[str, ...]] = {
-    k: tuple(name for name, cls in TESTS.items() if k in cls.own_keys)
-    for k in dict.fromkeys(k for cls in TESTS.values() for k in cls.own_keys)}
+#: ``[loading]``: the model of the test its ``test`` names (each test's module declares it,
+#: :mod:`eild_lmp.loadings`), its keys checked there
+LoadingConfig = Annotated[Union[tuple(cls.config for cls in TESTS.values())], Field(discriminator="test"),
+                          BeforeValidator(_keys_of_the_test)]
 
 
-class LoadingConfig(_Section):
-    """The test and its loaders."""
-
-    test: Literal[tuple(TESTS)] = Field(
-        description="'three_point_bending' (a beam on two supports, a piston at mid-span); 'ucs' (uniaxial "
-        "compression of a cylinder or prism between two flat platens); 'triaxial' (a cylinder confined by a "
-        "pressure on its mantle and its ends, then compressed between flat platens as in ucs); 'brazilian' (a disc compressed across "
-        "its diameter between two flat platens); 'direct_tension' (a prism or cylinder pulled by bonded grips "
-        "at its two ends). The load is along the height (z) in every test"
-    )
-    piston_velocity_m_s: Annotated[float, Field(gt=0, le=100)] = Field(
-        description="speed of the piston, the upper platen or the upper grip [m/s]; the other side is fixed"
-    )
-    grip_length_mm: Union[Auto, PositiveFloat] = Field(
-        "auto",
-        description="direct tension: the spheres whose centres lie this close to an end of the specimen form "
-        "its grip, moved rigidly [mm]; auto = height / 8",
-    )
-    jaw_arc_deg: Annotated[float, Field(ge=0, le=90)] = Field(
-        0.0,
-        description="brazilian: ISRM's curved jaws as rigid caps: the rim spheres (centres within two largest radii "
-        "of the disc's surface) within this arc, centred on the loaded diameter, at the top and at the bottom are "
-        "moved rigidly (the upper cap down at the piston speed, the lower one held) instead of flat platens; "
-        "0 = flat platens [degrees]",
-    )
-    platens: Literal["flat", "capped"] = Field(
-        "flat",
-        description="ucs: 'flat' (two rigid platens; a specimen cut from a packing has rough ends, which touch "
-        "them only where they stand out) or 'capped' (the end layers of the specimen, cap_thickness_mm thick, "
-        "are moved rigidly with the platens: a specimen capped or ground flat and bonded to its platens, as a "
-        "lab prepares one)",
-    )
-    cap_thickness_mm: Union[Auto, PositiveFloat] = Field(
-        "auto",
-        description="ucs with platens = 'capped': the spheres whose outer surface lies within this distance of "
-        "an end form that end's cap [mm]; auto = one largest sphere diameter",
-    )
-    lateral: Literal["fixed", "free"] = Field(
-        "fixed",
-        description="ucs caps and brazilian jaws: 'fixed' (their spheres move rigidly with the platen: held "
-        "across the load, not rotating; a platen that grips) or 'free' (their motion along the load is imposed; "
-        "across it they move and rotate under their bonds, damped as the other spheres: a platen without "
-        "friction, Yade's blockedDOFs = 'z')",
-    )
-    confining_MPa: Annotated[float, Field(ge=0, le=1000)] = Field(
-        0.0,
-        description="triaxial: the confining pressure sigma_3 (> 0): on the mantle as a jacket (the mantle is cut "
-        "into patches about a sphere diameter wide, and each patch's pressure pushes its outermost sphere, bonded "
-        "or loose, towards the axis), on the ends by the platens (the upper one servo-held at p A until the "
-        "hydrostatic stage ends) [MPa]",
-    )
-    confining_ramp_periods: Annotated[float, Field(ge=0, le=1000)] = Field(
-        10.0,
-        description="triaxial: the confining pressure rises linearly from 0 over this many axial periods (2 H / vp) "
-        "from step 0 (the hydrostatic stage); 0 = at once",
-    )
-    confining_hold_periods: Annotated[float, Field(ge=0, le=1000)] = Field(
-        5.0,
-        description="triaxial: the pressure is then held for this many axial periods before the upper platen "
-        "moves, so that the deviatoric loading starts from rest",
-    )
-    end_zone_mm: Annotated[float, Field(ge=0)] = Field(
-        0.0,
-        description="ucs, triaxial, brazilian, direct_tension: bonds whose contact point lies within this distance (along the "
-        "load) of a platen's face or a grip's inner face stay elastic and never break, as loader_contact = "
-        "'elastic_zone' does for three-point bending (their would-be breaks go to loader_zone.csv, not to the "
-        "breaks or the AE) [mm]; 0 = none",
-    )
-    loader_radius_mm: Union[Auto, PositiveFloat] = Field(
-        "auto", description="radius of the supports and piston [mm]; auto = height/15"
-    )
-    support_inset_radii: Annotated[float, Field(ge=1)] = Field(
-        2.0, description="support axes this many loader radii in from the beam ends"
-    )
-    loader_shape: Literal["cylinder", "polygon"] = Field(
-        "cylinder",
-        description="'cylinder': smooth LAMMPS region walls; 'polygon': prisms of loader_segments sides "
-        "with Yade's sphere-facet contact law, as Yade's facetCylinder (needs the compiled plugin)",
-    )
-    loader_segments: Annotated[int, Field(ge=3, le=720)] = Field(
-        20, description="sides of the polygonal loaders (Yade's facetCylinder default: 20)"
-    )
-    bearing_pad_radii: Annotated[float, Field(ge=0, le=20)] = Field(
-        0.0,
-        description="width of a flat bearing face on each polygonal loader, centred where it touches the "
-        "beam [loader radii]; 0 = none (a vertex of the prism points at the beam, as Yade's)",
-    )
-    polygon_contacts: Literal["prism", "facets"] = Field(
-        "prism",
-        description="'prism': a sphere has one contact with a polygonal loader (or a platen), at its nearest point; "
-        "'facets': one per triangular facet it overlaps, as Yade (two at an edge of the prism, or across the "
-        "diagonal of a platen's face)",
-    )
-    wall_young_GPa: PositiveFloat = Field(80.0, description="loader Young's modulus [GPa]")
-    wall_poisson: Annotated[float, Field(gt=0, lt=0.5)] = Field(0.45, description="loader ks/kn (Yade's FrictMat.poisson, which is ks/kn)")
-    wall_friction_deg: Annotated[float, Field(ge=0, lt=90)] = Field(
-        45.0, description="loader friction angle; the contact uses min(wall, material)"
-    )
-    loader_contact: Literal["none", "elastic_zone"] = Field(
-        "none",
-        description="'none': every bond may break (Yade); 'elastic_zone': bonds whose contact point lies "
-        "within elastic_zone_radii loader radii of a loader's contact line stay elastic and never break "
-        "(their would-be breaks are counted in loader_zone.csv and make no AE)",
-    )
-    elastic_zone_radii: PositiveFloat = Field(
-        1.0, description="radius of the elastic zone around each loader contact line [loader radii]"
-    )
-    support_engagement: bool = Field(
-        False,
-        description="drive the supports as the author's bendingTest.py does (ensureBlockEngagement): at "
-        "engagement_velocity_m_s (P/2 - R)/(P/2) along z, so that each carries half the load; the "
-        "deflection adds their mean travel (polygon loaders only)",
-    )
-    engagement_velocity_m_s: Annotated[float, Field(gt=0, le=10)] = Field(
-        0.01, description="largest support speed of the engagement [m/s] (the author's maxVel)"
-    )
-    rolling_loaders: Literal["none", "piston", "supports", "all"] = Field(
-        "none",
-        description="three-point-bending loaders that roll freely, pushing along their contact normals only (no "
-        "friction), as the rollers of a fully articulated fixture (ASTM C1161): 'none' (Yade's: every loader has the "
-        "loader friction), 'piston', 'supports', 'all'. A piston with friction pushes the beam sideways at its top "
-        "while a support's friction holds it at the bottom: a couple over the beam's height that unloads a support. "
-        "Supports without friction leave nothing to hold the beam along x (there is no gravity), and it can bounce "
-        "off them (docs/study.md, 'Valid by design')",
-    )
-    bearings: Literal["prisms", "caps"] = Field(
-        "prisms",
-        description="'prisms': the loaders are rigid prisms that touch the beam's face (Yade's); 'caps': each loader "
-        "holds the spheres of a strip of the face, cap_width_diameters wide across the whole thickness, whose "
-        "outer surface lies within one largest sphere radius of the face (a capped or ground bearing): the piston's "
-        "strip moves down, support 1's is pinned, support 2's is held along z only (a roller), and the piston's moves "
-        "freely across the load, so that no friction couple forms, the beam cannot roll about its long axis on a "
-        "few rough contacts, and each load acts over a strip centred on its line (docs/study.md, 'Valid by design')",
-    )
-    cap_width_diameters: Annotated[float, Field(gt=0, le=20)] = Field(
-        1.0, description="width of each bearing cap along the beam [largest sphere diameters] (bearings = 'caps'); "
-        "a wider cap holds the beam's end flat over its width, a partial clamp"
-    )
-    piston_ramp_periods: Annotated[float, Field(ge=0, le=100)] = Field(
-        0.0,
-        description="the piston's speed rises linearly from 0 to piston_velocity_m_s over this many first "
-        "flexural periods of the beam (eild_lmp.loadings.beam_geometry.flexural_period), then stays; 0 = full speed from "
-        "step 0 (Yade's), which strikes the beam and sets it rocking",
-    )
-    stop: StopConfig = StopConfig()
-    validity: ValidityConfig = ValidityConfig()
-
-    @model_validator(mode="after")
-    def _keys_of_the_test(self) -> "LoadingConfig":
-        # a key away from its default (not "given": a scene dumped and validated again gives every key)
-        foreign = sorted(k for k, tests in TEST_ONLY_KEYS.items()
-                         if self.test not in tests and getattr(self, k) != type(self).model_fields[k].get_default(
-                             call_default_factory=True))
-        if foreign:
-            owners = " or ".join(repr(t) for t in TEST_ONLY_KEYS[foreign[0]])
-            raise ValueError(f"test = {self.test!r} has no {', '.join(foreign)} (keys of test = {owners})")
-        TESTS[self.test]().check_loading(self)
-        return self
-
-    @model_validator(mode="after")
-    def _engagement_needs_polygons(self) -> "LoadingConfig":
-        if self.support_engagement and self.loader_shape != "polygon":
-            raise ValueError("support_engagement drives polygonal loaders: set loader_shape = \"polygon\"")
-        if self.bearings == "caps" and (self.bearing_pad_radii or self.support_engagement
-                                        or self.rolling_loaders != "none"):
-            raise ValueError("bearings = 'caps' holds the face's spheres: it has no bearing_pad_radii, "
-                             "support_engagement or rolling_loaders (the caps are free across the load already)")
-        if self.bearing_pad_radii and (self.loader_shape != "polygon" or self.loader_segments % 2):
-            raise ValueError("bearing_pad_radii needs loader_shape = \"polygon\" with an even loader_segments")
-        return self
-
-
-class SolverConfig(_Section):
+class SolverConfig(Section):
     """Time integration and the bond law."""
 
     dt_s: PositiveFloat | None = Field(None, description="fixed time step [s]")
@@ -477,7 +259,7 @@ class SolverConfig(_Section):
             raise ValueError(f"unknown bond law {v!r}; one of {sorted(LAWS)}")
         return v
 
-class AEConfig(_Section):
+class AEConfig(Section):
     """In-run sampling for the acoustic-emission analyzer."""
 
     enabled: bool = True
@@ -512,7 +294,7 @@ class AEConfig(_Section):
         return self
 
 
-class OutputConfig(_Section):
+class OutputConfig(Section):
     """Optional outputs."""
 
     dump_every: NonNegativeInt = Field(
@@ -546,7 +328,7 @@ class Scene(BaseModel):
 
     @model_validator(mode="after")
     def _shape_of_the_test(self) -> "Scene":
-        shapes = TEST_SHAPES[self.loading.test]
+        shapes = TESTS[self.loading.test].specimen_shapes
         if self.specimen.shape not in shapes:
             raise ValueError(f"[loading] test = {self.loading.test!r} needs [specimen] shape = "
                              f"{' or '.join(repr(x) for x in shapes)}, got {self.specimen.shape!r}")
@@ -611,8 +393,17 @@ def format_validation_errors(err: ValidationError, what: str = "scene") -> str:
     lines = []
     for e in err.errors():
         loc = [str(p) for p in e["loc"]]
+        if loc[:1] == ["loading"] and len(loc) > 2 and loc[1] in TESTS:
+            del loc[1]  # the union's member: its keys are [loading]'s
+        if e["type"] in ("union_tag_invalid", "union_tag_not_found"):
+            loc = loc + ["test"]
+            tag = (e.get("ctx") or {}).get("tag")
+            e = {**e, "type": "missing" if tag is None else e["type"], "input": tag,
+                 "msg": f"unknown test; one of {', '.join(repr(t) for t in TESTS)}"}
         if loc and loc[0] in Scene.model_fields and len(loc) > 1:
             key = "[" + ".".join(loc[:-1]) + "] " + loc[-1]
+        elif len(loc) == 1 and loc[0] in Scene.model_fields and loc[0] not in ("name", "description"):
+            key = f"[{loc[0]}]"  # a check across the section's keys
         else:
             key = ".".join(loc) if loc else "(scene)"
         msg = e["msg"]

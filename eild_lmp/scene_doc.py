@@ -13,14 +13,17 @@ from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
 from eild_lmp import scene as sc
+from eild_lmp.loadings import TESTS
+from eild_lmp.loadings.config import LoadingBase, StopConfig
+from eild_lmp.loadings.three_point_bending import ValidityConfig
 
 SECTIONS = [
     ("specimen", sc.SpecimenConfig),
     ("material", sc.MaterialConfig),
     ("heterogeneity", sc.HeterogeneityConfig),
-    ("loading", sc.LoadingConfig),
-    ("loading.stop", sc.StopConfig),
-    ("loading.validity", sc.ValidityConfig),
+    ("loading", LoadingBase),
+    ("loading.stop", StopConfig),
+    ("loading.validity", ValidityConfig),
     ("solver", sc.SolverConfig),
     ("ae", sc.AEConfig),
     ("output", sc.OutputConfig),
@@ -48,38 +51,46 @@ def _type(t) -> str:
     return getattr(t, "__name__", str(t))
 
 
+def _table(model, keys) -> list[str]:
+    """The markdown table of a model's keys (sub-tables left to their own sections)."""
+    rows = ["| key | type | default | meaning |", "|---|---|---|---|"]
+    for key in keys:
+        f = model.model_fields[key]
+        if isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel):
+            continue
+        default = "required" if f.default is PydanticUndefined else repr(f.default)
+        rows.append(f"| `{key}` | {_type(f.annotation)} | {default} | {f.description or ''} |")
+    return rows + [""]
+
+
 def render() -> str:
     out = [
         "# Scene file reference",
         "",
-        "Generated from `eild_lmp/scene.py` by `python -m eild_lmp.scene_doc`; do not edit by hand.",
+        "Generated from the models of `eild_lmp/scene.py` and of each test in `eild_lmp/loadings/` by",
+        "`python -m eild_lmp.scene_doc`; do not edit by hand.",
         "A key without a default is required. Units are in the key names; paths are relative to the scene file.",
         "",
         "Top level: `name` (required; letters, digits, `_.-`), `description` (default empty).",
         "",
     ]
     for name, model in SECTIONS:
-        out += [f"## [{name}]", "", (model.__doc__ or "").strip().splitlines()[0], "",
-                "| key | type | default | meaning |", "|---|---|---|---|"]
-        for key, f in model.model_fields.items():
-            if isinstance(f.annotation, type) and issubclass(f.annotation, BaseModel):
-                continue
-            default = "required" if f.default is PydanticUndefined else repr(f.default)
-            out.append(f"| `{key}` | {_type(f.annotation)} | {default} | {f.description or ''} |")
-        out.append("")
+        out += [f"## [{name}]", "", (model.__doc__ or "").strip().splitlines()[0], ""]
+        out += _table(model, list(model.model_fields))
+        if model is LoadingBase:
+            for test, cls in TESTS.items():
+                out += [f"### [loading] test = \"{test}\"", "",
+                        "The keys of this test besides the ones above; it loads `[specimen] shape` "
+                        + " or ".join(f"`{s!r}`" for s in cls.specimen_shapes) + ".", ""]
+                out += _table(cls.config, list(cls.own_keys()))
     out += [
         "Checks across keys: `radius_max_mm >= radius_min_mm`; the smallest dimension holds a sphere;",
         "`interaction_range < (radius_min + radius_max) / radius_max`; exactly one of `weibull_shape`,",
         "`alpha_file`, `eild`; `cutoff_max > cutoff_min`; `sampling = \"empirical\"` needs `eild`.",
-        "`[loading] test` accepts the `[specimen] shape`s "
-        + "; ".join(f"`{t}`: {', '.join(repr(x) for x in shapes)}" for t, shapes in sc.TEST_SHAPES.items())
-        + "; a key of some tests only is refused by the others when set away from its default ("
-        + "; ".join(f"`{t}`: " + ", ".join(f"`{k}`" for k, ts in sc.TEST_ONLY_KEYS.items() if t in ts)
-                    for t in sc.TESTS if any(t in ts for ts in sc.TEST_ONLY_KEYS.values())) + ").",
+        "Another test's `[loading]` key is refused when set away from its default (at its default it is",
+        "ignored: a scene written for another test, or by an earlier version, may hold it).",
         "",
     ]
-    from eild_lmp.loadings import TESTS
-
     out += ["# What a run writes, per test", "",
             "Every run directory holds `summary.json`, `load.csv` (the test's record: `step`, `time_s`, then the",
             "columns below), `breaks.csv`, `bonds.csv`, `particles.csv`, the deck and, with `[ae] analyze`, the AE",

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from eild_lmp.calibration.config import PARAMETER_SECTIONS, CalibrationConfig, finite
+from eild_lmp.loadings.validity import Validity
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,7 @@ def measured(cfg: CalibrationConfig, summaries: dict[str, list[dict]]) -> dict[s
     for t in cfg.target:
         vals = [s.get(t.key) for s in summaries.get(t.test, []) if s.get("status") == "completed"]
         ok = [float(v) for v in vals if finite(v)]
-        n_valid = sum(1 for s in summaries.get(t.test, []) if (s.get("validity") or {}).get("valid"))
+        n_valid = sum(1 for s in summaries.get(t.test, []) if Validity.holds(s))
         full = len(ok) == cfg.calibration.seeds
         out[f"{t.test}.{t.key}"] = {
             "mean": float(np.mean(ok)) if full else None,

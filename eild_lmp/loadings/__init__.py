@@ -11,6 +11,7 @@ from eild_lmp.loadings.direct_tension import DirectTension
 from eild_lmp.loadings.three_point_bending import ThreePointBending
 from eild_lmp.loadings.triaxial import Triaxial
 from eild_lmp.loadings.ucs import Ucs
+from eild_lmp.loadings.validity import Validity
 
 #: the registry: the only place that knows the tests' names
 TESTS: dict[str, type[LoadingTest]] = {t.name: t for t in (ThreePointBending, Ucs, Triaxial, Brazilian, DirectTension)}
@@ -24,4 +25,4 @@ def loading_test(name: str) -> LoadingTest:
         raise ValueError(f"unknown loading test {name!r}; one of {sorted(TESTS)}") from None
 
 
-__all__ = ["TESTS", "LoadingTest", "ThreePointBending", "Ucs", "Triaxial", "Brazilian", "DirectTension", "loading_test"]
+__all__ = ["TESTS", "LoadingTest", "ThreePointBending", "Ucs", "Triaxial", "Brazilian", "DirectTension", "Validity", "loading_test"]

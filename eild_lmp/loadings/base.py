@@ -31,6 +31,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from eild_lmp.loadings.config import LoadingBase
+from eild_lmp.loadings.validity import Validity
+
 
 def repr_float(v: float) -> str:
     """Exact, locale-free float text for LAMMPS."""
@@ -64,15 +67,6 @@ def trailing_mean(values: np.ndarray, window: int) -> np.ndarray:
     idx = np.arange(1, len(values) + 1)
     lo = np.maximum(0, idx - window)
     return (c[idx] - c[lo]) / (idx - lo)
-
-
-def validity_lines(v: dict | None, key: str, what: str) -> list[str]:
-    """The summary's validity line ("valid: 95 % of the ...") and one line per reason."""
-    if not v:
-        return []
-    share = "n/a" if v.get(key) is None else f"{v[key]:.0%}"
-    return ([f"  validity      {'valid' if v['valid'] else 'INVALID'}: {share} of the {what}"]
-            + [f"                - {r}" for r in v["reasons"]])
 
 
 def value_formatter(s: dict):
@@ -155,14 +149,17 @@ class LoadingTest:
         and AE) or ``"macros"`` (the macro-properties per shape).
     specimen_shapes : tuple of str
         The ``[specimen] shape``s the test can load.
-    own_keys : tuple of str
-        ``[loading]`` keys of this test only: the other tests refuse them when set away from
-        their defaults.
+    config : type
+        The test's ``[loading]`` model: :class:`~eild_lmp.loadings.config.LoadingBase` with the
+        test's own keys and their checks (the scene reads ``[loading]`` as the model of its test).
+    validity_labels : tuple of (str, str)
+        The shares of the test's :class:`~eild_lmp.loadings.validity.Validity` the summary shows,
+        each with what it counts.
     """
 
     name = ""
     specimen_shapes: tuple[str, ...] = ()
-    own_keys: tuple[str, ...] = ()
+    config: type[LoadingBase] = LoadingBase
     scaled_lengths: tuple[str, ...] = ("end_zone_mm",)
     study_report = "macros"
     load_columns: tuple[str, ...] = ()
@@ -170,10 +167,14 @@ class LoadingTest:
     curves: tuple[tuple[str, str, str], ...] = ()
     axis_labels: tuple[str, str] = ("", "")
     marks: tuple[tuple[str, str], ...] = ()
+    validity_labels: tuple[tuple[str, str], ...] = ()
 
     # ---- scene
-    def check_loading(self, loading) -> None:
-        """Refuse ``[loading]`` settings this test cannot run (ValueError), beyond each key's bounds."""
+    @classmethod
+    def own_keys(cls) -> tuple[str, ...]:
+        """The test's ``[loading]`` keys beyond every test's (another test refuses them set away from their
+        defaults)."""
+        return tuple(k for k in cls.config.model_fields if k not in LoadingBase.model_fields)
 
     def check_specimen(self, loading, specimen) -> None:
         """Refuse a ``[specimen]`` this test's loaders cannot hold (ValueError), beyond its shape."""
@@ -195,6 +196,12 @@ class LoadingTest:
         """Time from step 0 before the loading starts [s] (a stage before it, e.g. the triaxial test's
         confinement; the run's step limit adds it to the travel's)."""
         return 0.0
+
+    def loader_motion(self, loading) -> dict:
+        """How the loaders move beyond the piston speed: ``ramp_periods`` (the piston's speed rises over this many
+        of the test's periods), ``engagement_velocity`` (the supports' largest engagement speed [m/s]; 0: none),
+        ``supports_roll``, ``piston_rolls`` (loaders without friction). None of these by default."""
+        return {"ramp_periods": 0.0, "engagement_velocity": 0.0, "supports_roll": False, "piston_rolls": False}
 
     def box_z(self, geometry) -> tuple[float, float] | None:
         """A z range the simulation box must hold besides the spheres (None: the spheres' margin is enough)."""
@@ -257,6 +264,11 @@ class LoadingTest:
     def summary_lines(self, s: dict) -> list[str]:
         """The test's lines of the one-screen summary."""
         raise NotImplementedError
+
+    def validity_lines(self, s: dict) -> list[str]:
+        """The summary's validity line and its reasons (none when the run has no verdict)."""
+        v = Validity.of(s)
+        return v.lines(self.validity_labels) if v else []
 
     def figures(self, run_dir) -> list:
         """The test's own figures written into the run directory (paths)."""

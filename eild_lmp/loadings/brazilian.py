@@ -15,12 +15,16 @@ that cracks under a platen measures crushing, not tension.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Annotated, Literal
 
 import numpy as np
 import pandas as pd
+from pydantic import Field, model_validator
 
+from eild_lmp.loadings.config import LabLoading, Lateral
 from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, value_formatter
 from eild_lmp.loadings.platens import Platens, distance_to_platens, held_end_lines, place_platens, platen_lines
+from eild_lmp.loadings.validity import Validity
 
 
 @dataclass(frozen=True)
@@ -45,16 +49,39 @@ class BrazilianGeometry(Platens):
         return np.flatnonzero(within & (dz < 0)), np.flatnonzero(within & (dz > 0))
 
 
+class BrazilianLoading(LabLoading):
+    """``[loading]`` of ``test = "brazilian"``."""
+
+    test: Literal["brazilian"]
+    jaw_arc_deg: Annotated[float, Field(ge=0, le=90)] = Field(
+        0.0,
+        description="brazilian: ISRM's curved jaws as rigid caps: the rim spheres (centres within two largest radii "
+        "of the disc's surface) within this arc, centred on the loaded diameter, at the top and at the bottom are "
+        "moved rigidly (the upper cap down at the piston speed, the lower one held) instead of flat platens; "
+        "0 = flat platens [degrees]",
+    )
+    lateral: Lateral = "fixed"
+
+    @model_validator(mode="after")
+    def _lateral_needs_jaws(self) -> "BrazilianLoading":
+        if self.lateral != "fixed" and not self.jaw_arc_deg:
+            raise ValueError("lateral is the jaws' setting: set jaw_arc_deg")
+        return self
+
+
 class Brazilian(LoadingTest):
     """``[loading] test = "brazilian"``."""
 
     name = "brazilian"
     specimen_shapes = ("disc",)
-    own_keys = ("jaw_arc_deg", "lateral")
+    config = BrazilianLoading
     load_columns = ("displacement_mm", "load_N", "tensile_stress_MPa", "reaction_N", "broken_tensile", "broken_shear")
     curves = (("displacement_mm", "tensile_stress_MPa", "2P / (pi D t)"),)
     axis_labels = ("platen displacement [mm]", "indirect tensile stress [MPa]")
     marks = ()
+    validity_labels = (("central_share", "first breaks at the centre"),
+                       ("platen_break_fraction", "pre-peak breaks at the loaders"),
+                       ("diametral_break_fraction", "post-peak breaks on the loaded diameter"))
     summary_keys = {
         **PEAK_KEYS,
         "bts_MPa": "Brazilian tensile strength 2 P / (pi D t) at the raw peak [MPa]",
@@ -81,10 +108,6 @@ class Brazilian(LoadingTest):
                 raise InputError(f"[loading] jaw_arc_deg = {g.jaw_arc_deg:g} holds no rim sphere at the top or the "
                                  "bottom of the disc: make it wider")
         return g
-
-    def check_loading(self, loading) -> None:
-        if loading.lateral != "fixed" and not loading.jaw_arc_deg:
-            raise ValueError("lateral is the jaws' setting: set jaw_arc_deg")
 
     def period(self, geometry, young: float, density: float) -> float:
         return 2.0 * geometry.height / np.sqrt(young / density)
@@ -129,19 +152,12 @@ class Brazilian(LoadingTest):
             return out
         out["bts_MPa"] = brazilian_strength(out["peak_load_N"], g.diameter, g.thickness) / 1e6
         out["bts_smoothed_MPa"] = brazilian_strength(out["peak_load_smoothed_N"], g.diameter, g.thickness) / 1e6
-        out["validity"] = disc_validity(breaks, out["step_at_peak"], g)
+        out["validity"] = disc_validity(breaks, out["step_at_peak"], g).to_dict()
         return out
 
     def summary_lines(self, s: dict) -> dict:
         f = value_formatter(s)
-        v = s.get("validity")
-        checks = []
-        if v:
-            pct = lambda k: "n/a" if v.get(k) is None else f"{v[k]:.0%}"  # noqa: E731
-            checks = [f"  validity      {'valid' if v['valid'] else 'INVALID'}: first breaks at the centre "
-                      f"{pct('central_share')}, pre-peak breaks at the loaders {pct('platen_break_fraction')}, "
-                      f"post-peak breaks on the loaded diameter {pct('diametral_break_fraction')}"]
-            checks += [f"                - {r}" for r in v["reasons"]]
+        checks = self.validity_lines(s)
         return {
             "specimen": f", disc {f('diameter_mm')} x {f('thickness_mm')} mm",
             "results": [f"  BTS           {f('bts_MPa', '{:.3f}', ' MPa')} raw ({f('bts_smoothed_MPa', '{:.3f}', ' MPa')} "
@@ -151,7 +167,7 @@ class Brazilian(LoadingTest):
         }
 
 
-def disc_validity(breaks: pd.DataFrame, step_at_peak: int, g: BrazilianGeometry) -> dict:
+def disc_validity(breaks: pd.DataFrame, step_at_peak: int, g: BrazilianGeometry) -> Validity:
     """The three checks of a Brazilian run (module docstring); each share has its uniform-spread value beside it."""
     from eild_lmp.labtests.brazilian import centre_initiation
 
@@ -180,11 +196,10 @@ def disc_validity(breaks: pd.DataFrame, step_at_peak: int, g: BrazilianGeometry)
     elif split < 0.63:
         reasons.append(f"only {split:.0%} of the post-peak breaks lie within D/8 of the loaded diameter (at least "
                        "63 %, twice a uniform spread): no diametral split")
-    return {"central_share": c["central_share"], "first_breaks": c["first_breaks"],
-            "platen_break_fraction": platen, "diametral_break_fraction": split, "valid": not reasons,
-            "reasons": reasons, "criteria": {"first": 20, "central_fraction": 0.5, "min_central_share": 0.5,
-                                             "platen_band_D": 0.1, "max_platen_share": 0.21,
-                                             "diametral_band_D": 0.125, "min_diametral_share": 0.63}}
+    return Validity({"central_share": c["central_share"], "platen_break_fraction": platen,
+                     "diametral_break_fraction": split}, tuple(reasons), {"first_breaks": c["first_breaks"]},
+                    {"first": 20, "central_fraction": 0.5, "min_central_share": 0.5, "platen_band_D": 0.1,
+                     "max_platen_share": 0.21, "diametral_band_D": 0.125, "min_diametral_share": 0.63})
 
 
 __all__ = ["Brazilian", "BrazilianGeometry", "disc_validity"]

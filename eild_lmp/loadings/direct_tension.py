@@ -15,11 +15,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal, Union
 
 import numpy as np
 import pandas as pd
+from pydantic import Field, PositiveFloat
 
-from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
+from eild_lmp.config import Auto
+from eild_lmp.loadings.config import LabLoading
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
+from eild_lmp.loadings.validity import Validity
 
 
 @dataclass(frozen=True)
@@ -56,18 +61,30 @@ class Grips:
                 np.flatnonzero(z >= self.z_top - self.grip_length))
 
 
+class DirectTensionLoading(LabLoading):
+    """``[loading]`` of ``test = "direct_tension"``."""
+
+    test: Literal["direct_tension"]
+    grip_length_mm: Union[Auto, PositiveFloat] = Field(
+        "auto",
+        description="direct tension: the spheres whose centres lie this close to an end of the specimen form "
+        "its grip, moved rigidly [mm]; auto = height / 8",
+    )
+
+
 class DirectTension(LoadingTest):
     """``[loading] test = "direct_tension"``."""
 
     name = "direct_tension"
     specimen_shapes = ("box", "cylinder")
-    own_keys = ("grip_length_mm",)
+    config = DirectTensionLoading
     scaled_lengths = ("grip_length_mm", "end_zone_mm")
     load_columns = ("axial_strain", "tensile_stress_MPa", "load_N", "displacement_mm", "reaction_N",
                     "broken_tensile", "broken_shear")
     curves = (("axial_strain", "tensile_stress_MPa", "tension"),)
     axis_labels = ("axial strain [-] (extension positive)", "tensile stress [MPa]")
     marks = ()
+    validity_labels = (("gauge_break_fraction", "post-peak breaks away from the grips"),)
     summary_keys = {
         **PEAK_KEYS,
         "tensile_strength_MPa": "direct tensile strength: the raw peak pull over the cross-section [MPa]",
@@ -194,13 +211,13 @@ variable        none equal 0
         elif share < 0.8:
             reasons.append(f"only {share:.0%} of the post-peak breaks lie away from the grips (at least 80 % "
                            "required): the specimen broke at a grip")
-        out["validity"] = {"gauge_break_fraction": share, "valid": not reasons, "reasons": reasons,
-                           "n_breaks_post_peak": int(post.sum()), "criteria": {"gauge_min_fraction": 0.8}}
+        out["validity"] = Validity({"gauge_break_fraction": share}, tuple(reasons), {"n_breaks_post_peak": int(post.sum())},
+                                   {"gauge_min_fraction": 0.8}).to_dict()
         return out
 
     def summary_lines(self, s: dict) -> dict:
         f = value_formatter(s)
-        checks = validity_lines(s.get("validity"), "gauge_break_fraction", "post-peak breaks away from the grips")
+        checks = self.validity_lines(s)
         return {
             "specimen": f", gauge {f('gauge_length_mm')} mm, cross-section {f('area_mm2')} mm^2",
             "results": [f"  strength      {f('tensile_strength_MPa', '{:.3f}', ' MPa')} raw "

@@ -39,6 +39,7 @@ import pandas as pd
 
 from eild_lmp.loadings.beam_geometry import BeamGeometry, distance_to_loaders
 from eild_lmp.loadings.base import trailing_mean
+from eild_lmp.loadings.validity import Validity
 
 
 @dataclass(frozen=True)
@@ -100,7 +101,7 @@ def support_reaction_min_share(load: pd.DataFrame, step_at_peak: int, smooth_rec
 
 def flexural_validity(load: pd.DataFrame, breaks: pd.DataFrame, geometry: BeamGeometry,
                       step_at_peak: int, smooth_records: int,
-                      criteria: ValidityCriteria = ValidityCriteria()) -> dict:
+                      criteria: ValidityCriteria = ValidityCriteria()) -> Validity:
     """The validity of a three-point bending run (see the module docstring).
 
     Parameters
@@ -152,29 +153,10 @@ def flexural_validity(load: pd.DataFrame, breaks: pd.DataFrame, geometry: BeamGe
     if loader_zone > c.loader_zone_max_fraction:
         reasons.append(f"{loader_zone:.1%} of the pre-peak breaks lie within {c.loader_zone_radii:g} loader radii "
                        f"of a loader (at most {c.loader_zone_max_fraction:.0%} allowed): damage at the loaders")
-    return {
-        "midspan_break_fraction": midspan,
-        "support_reaction_min_share": support,
-        "loader_zone_break_fraction": loader_zone,
-        "valid": not reasons,
-        "reasons": reasons,
-        "n_breaks_post_peak": n_post,
-        "n_breaks_pre_peak": n_pre,
-        "n_breaks_pre_peak_near_loaders": int(near.sum()),
-        "criteria": asdict(c),
-    }
-
-
-def format_validity(v: dict) -> str:
-    """One line for the run summary."""
-
-    def pct(key):
-        val = v.get(key)
-        return "n/a" if val is None else f"{val:.0%}"
-
-    head = "valid" if v["valid"] else "INVALID"
-    line = (f"{head}: mid-span breaks {pct('midspan_break_fraction')}, least support share "
-            f"{pct('support_reaction_min_share')}, breaks near loaders {pct('loader_zone_break_fraction')}")
-    if v["reasons"]:
-        line += "\n" + "\n".join(f"                - {r}" for r in v["reasons"])
-    return line
+    return Validity(
+        {"midspan_break_fraction": midspan, "support_reaction_min_share": support,
+         "loader_zone_break_fraction": loader_zone},
+        tuple(reasons),
+        {"n_breaks_post_peak": n_post, "n_breaks_pre_peak": n_pre, "n_breaks_pre_peak_near_loaders": int(near.sum())},
+        asdict(c),
+    )

@@ -16,11 +16,17 @@ Results (as the Yade reference's analyze_3pb.py, unless stated):
 
 from __future__ import annotations
 
+from typing import Annotated, ClassVar, Literal, Union
+
 import numpy as np
 import pandas as pd
+from pydantic import Field, PositiveFloat, model_validator
+
+from eild_lmp.config import Auto, Section
+from eild_lmp.loadings.config import LoadingBase
 
 from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter as _formatter
-from eild_lmp.loadings.flexural_validity import ValidityCriteria, flexural_validity, format_validity
+from eild_lmp.loadings.flexural_validity import ValidityCriteria, flexural_validity
 from eild_lmp.loadings.beam_geometry import BeamGeometry as Geometry, flexural_period, three_point_bending
 
 
@@ -32,20 +38,128 @@ from eild_lmp.loadings.beam_geometry import BeamGeometry as Geometry, flexural_p
 MIN_HEIGHT_DIAMETERS = 8.0
 
 
+class ValidityConfig(Section):
+    """When a three-point bending run counts as a valid flexural test (eild_lmp.loadings.flexural_validity)."""
+
+    midspan_min_fraction: Annotated[float, Field(ge=0, le=1)] = Field(
+        0.8, description="least share of the post-peak breaks within H/2 of mid-span"
+    )
+    support_min_share: Annotated[float, Field(ge=0, le=2)] = Field(
+        0.8, description="least ratio of a support's reaction to half the load up to the peak (averaged)"
+    )
+    loader_zone_max_fraction: Annotated[float, Field(ge=0, le=1)] = Field(
+        0.1, description="largest share of the pre-peak breaks near a loader"
+    )
+    loader_zone_radii: PositiveFloat = Field(
+        2.0, description="'near a loader': within this many loader radii of its contact line"
+    )
+    support_from_load_fraction: Annotated[float, Field(gt=0, lt=1)] = Field(
+        0.5, description="check the support reactions from this share of the pre-peak load on"
+    )
+
+
+class ThreePointBendingLoading(LoadingBase):
+    """``[loading]`` of ``test = "three_point_bending"``."""
+
+    #: what to use instead of another test's key
+    foreign_hints: ClassVar[dict[str, str]] = {
+        "end_zone_mm": "use loader_contact = 'elastic_zone' with elastic_zone_radii"}
+
+    test: Literal["three_point_bending"]
+    loader_radius_mm: Union[Auto, PositiveFloat] = Field(
+        "auto", description="radius of the supports and piston [mm]; auto = height/15"
+    )
+    support_inset_radii: Annotated[float, Field(ge=1)] = Field(
+        2.0, description="support axes this many loader radii in from the beam ends"
+    )
+    loader_shape: Literal["cylinder", "polygon"] = Field(
+        "cylinder",
+        description="'cylinder': smooth LAMMPS region walls; 'polygon': prisms of loader_segments sides "
+        "with Yade's sphere-facet contact law, as Yade's facetCylinder (needs the compiled plugin)",
+    )
+    loader_segments: Annotated[int, Field(ge=3, le=720)] = Field(
+        20, description="sides of the polygonal loaders (Yade's facetCylinder default: 20)"
+    )
+    bearing_pad_radii: Annotated[float, Field(ge=0, le=20)] = Field(
+        0.0,
+        description="width of a flat bearing face on each polygonal loader, centred where it touches the "
+        "beam [loader radii]; 0 = none (a vertex of the prism points at the beam, as Yade's)",
+    )
+    loader_contact: Literal["none", "elastic_zone"] = Field(
+        "none",
+        description="'none': every bond may break (Yade); 'elastic_zone': bonds whose contact point lies "
+        "within elastic_zone_radii loader radii of a loader's contact line stay elastic and never break "
+        "(their would-be breaks are counted in loader_zone.csv and make no AE)",
+    )
+    elastic_zone_radii: PositiveFloat = Field(
+        1.0, description="radius of the elastic zone around each loader contact line [loader radii]"
+    )
+    support_engagement: bool = Field(
+        False,
+        description="drive the supports as the author's bendingTest.py does (ensureBlockEngagement): at "
+        "engagement_velocity_m_s (P/2 - R)/(P/2) along z, so that each carries half the load; the "
+        "deflection adds their mean travel (polygon loaders only)",
+    )
+    engagement_velocity_m_s: Annotated[float, Field(gt=0, le=10)] = Field(
+        0.01, description="largest support speed of the engagement [m/s] (the author's maxVel)"
+    )
+    rolling_loaders: Literal["none", "piston", "supports", "all"] = Field(
+        "none",
+        description="three-point-bending loaders that roll freely, pushing along their contact normals only (no "
+        "friction), as the rollers of a fully articulated fixture (ASTM C1161): 'none' (Yade's: every loader has the "
+        "loader friction), 'piston', 'supports', 'all'. A piston with friction pushes the beam sideways at its top "
+        "while a support's friction holds it at the bottom: a couple over the beam's height that unloads a support. "
+        "Supports without friction leave nothing to hold the beam along x (there is no gravity), and it can bounce "
+        "off them (docs/study.md, 'Valid by design')",
+    )
+    bearings: Literal["prisms", "caps"] = Field(
+        "prisms",
+        description="'prisms': the loaders are rigid prisms that touch the beam's face (Yade's); 'caps': each loader "
+        "holds the spheres of a strip of the face, cap_width_diameters wide across the whole thickness, whose "
+        "outer surface lies within one largest sphere radius of the face (a capped or ground bearing): the piston's "
+        "strip moves down, support 1's is pinned, support 2's is held along z only (a roller), and the piston's moves "
+        "freely across the load, so that no friction couple forms, the beam cannot roll about its long axis on a "
+        "few rough contacts, and each load acts over a strip centred on its line (docs/study.md, 'Valid by design')",
+    )
+    cap_width_diameters: Annotated[float, Field(gt=0, le=20)] = Field(
+        1.0, description="width of each bearing cap along the beam [largest sphere diameters] (bearings = 'caps'); "
+        "a wider cap holds the beam's end flat over its width, a partial clamp"
+    )
+    piston_ramp_periods: Annotated[float, Field(ge=0, le=100)] = Field(
+        0.0,
+        description="the piston's speed rises linearly from 0 to piston_velocity_m_s over this many first "
+        "flexural periods of the beam (eild_lmp.loadings.beam_geometry.flexural_period), then stays; 0 = full speed from "
+        "step 0 (Yade's), which strikes the beam and sets it rocking",
+    )
+    validity: ValidityConfig = ValidityConfig()
+
+    @model_validator(mode="after")
+    def _engagement_needs_polygons(self) -> "ThreePointBendingLoading":
+        if self.support_engagement and self.loader_shape != "polygon":
+            raise ValueError("support_engagement drives polygonal loaders: set loader_shape = \"polygon\"")
+        if self.bearings == "caps" and (self.bearing_pad_radii or self.support_engagement
+                                        or self.rolling_loaders != "none"):
+            raise ValueError("bearings = 'caps' holds the face's spheres: it has no bearing_pad_radii, "
+                             "support_engagement or rolling_loaders (the caps are free across the load already)")
+        if self.bearing_pad_radii and (self.loader_shape != "polygon" or self.loader_segments % 2):
+            raise ValueError("bearing_pad_radii needs loader_shape = \"polygon\" with an even loader_segments")
+        return self
+
+
 class ThreePointBending(LoadingTest):
     """``[loading] test = "three_point_bending"``."""
 
     name = "three_point_bending"
     specimen_shapes = ("box",)
-    own_keys = ("loader_radius_mm", "support_inset_radii", "loader_shape", "loader_segments", "bearing_pad_radii",
-                "loader_contact", "elastic_zone_radii", "support_engagement", "engagement_velocity_m_s",
-                "validity", "rolling_loaders", "piston_ramp_periods", "bearings", "cap_width_diameters")
+    config = ThreePointBendingLoading
     scaled_lengths = ("loader_radius_mm",)
     study_report = "claims"
     load_columns = ("deflection_mm", "load_N", "broken_tensile", "broken_shear", "reaction1_N", "reaction2_N")
     curves = (("deflection_mm", "load_N", "load"), ("deflection_mm", "reaction1_N", "support 1"),
               ("deflection_mm", "reaction2_N", "support 2"))
     axis_labels = ("deflection [mm]", "force [N]")
+    validity_labels = (("midspan_break_fraction", "mid-span breaks"), ("support_reaction_min_share", "least support share"),
+                       ("loader_zone_break_fraction", "breaks near loaders"))
     summary_keys = {
         **PEAK_KEYS,
         "deflection_at_peak_mm": "piston travel at the raw peak [mm]",
@@ -56,11 +170,11 @@ class ThreePointBending(LoadingTest):
         "span_mm, height_mm, depth_mm": "span S and the beam's height H and thickness B [mm]",
     }
 
-    def check_loading(self, loading) -> None:
-        # the laboratory tests' end zone has the elastic zone as its counterpart here
-        if loading.end_zone_mm:
-            raise ValueError("test = 'three_point_bending' has no end_zone_mm: use loader_contact = 'elastic_zone' "
-                             "with elastic_zone_radii")
+    def loader_motion(self, loading) -> dict:
+        return {"ramp_periods": float(loading.piston_ramp_periods),
+                "engagement_velocity": float(loading.engagement_velocity_m_s) if loading.support_engagement else 0.0,
+                "supports_roll": loading.rolling_loaders in ("supports", "all"),
+                "piston_rolls": loading.rolling_loaders in ("piston", "all")}
 
     def geometry(self, scene, specimen) -> Geometry:
         load = scene.loading
@@ -228,7 +342,7 @@ variable        s2 equal -c_f_s2
         validity = None
         if res.get("step_at_peak") is not None:
             validity = flexural_validity(load, breaks, g, res["step_at_peak"], plan.smooth_records,
-                                         ValidityCriteria(**scene.loading.validity.model_dump()))
+                                         ValidityCriteria(**scene.loading.validity.model_dump())).to_dict()
         return {**res, "validity": validity, "span_mm": g.span * 1e3, "height_mm": g.height * 1e3,
                 "depth_mm": g.depth * 1e3}
 
@@ -241,7 +355,7 @@ variable        s2 equal -c_f_s2
                 f"{f('peak_load_smoothed_N', '{:.2f}', ' N')} smoothed",
                 f"  strength      {f('tensile_strength_MPa', '{:.3f}', ' MPa')} (3PS/2BH^2, raw peak)",
             ],
-            "checks": [f"  validity      {format_validity(s['validity'])}"] if s.get("validity") else [],
+            "checks": self.validity_lines(s),
         }
 
 

@@ -44,12 +44,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Annotated, Literal
 
 import numpy as np
 import pandas as pd
+from pydantic import Field, field_validator
 
-from eild_lmp.loadings.base import id_group, repr_float as _g, value_formatter, validity_lines
-from eild_lmp.loadings.ucs import Ucs, UcsGeometry
+from eild_lmp.loadings.config import LabLoading
+from eild_lmp.loadings.base import id_group, repr_float as _g, value_formatter
+from eild_lmp.loadings.ucs import Ucs, UcsGeometry, UcsLoading
+from eild_lmp.loadings.validity import Validity
 
 #: at most this share of the pre-peak breaks may happen in the hydrostatic stage
 MAX_CONFINEMENT_SHARE = 0.1
@@ -131,13 +135,43 @@ def membrane_patches(patch: np.ndarray, height: np.ndarray, reach: np.ndarray | 
     return np.sort(order[first])
 
 
+class TriaxialLoading(LabLoading):
+    """``[loading]`` of ``test = "triaxial"`` (flat platens only: a cap moved with the platen from step 0 would
+    load the specimen in its confinement)."""
+
+    test: Literal["triaxial"]
+    confining_MPa: Annotated[float, Field(le=1000)] = Field(
+        0.0,
+        description="the confining pressure sigma_3 (> 0): on the mantle as a jacket (the mantle is cut "
+        "into patches about a sphere diameter wide, and each patch's pressure pushes its outermost sphere, bonded "
+        "or loose, towards the axis), on the ends by the platens (the upper one servo-held at p A until the "
+        "hydrostatic stage ends) [MPa]",
+    )
+    confining_ramp_periods: Annotated[float, Field(ge=0, le=1000)] = Field(
+        10.0,
+        description="the confining pressure rises linearly from 0 over this many axial periods (2 H / vp) "
+        "from step 0 (the hydrostatic stage); 0 = at once",
+    )
+    confining_hold_periods: Annotated[float, Field(ge=0, le=1000)] = Field(
+        5.0,
+        description="the pressure is then held for this many axial periods before the upper platen "
+        "moves, so that the deviatoric loading starts from rest",
+    )
+
+    @field_validator("confining_MPa")
+    @classmethod
+    def _confined(cls, value: float) -> float:
+        if value <= 0:
+            raise ValueError("test = 'triaxial' needs confining_MPa > 0 (without confinement it is test = 'ucs')")
+        return value
+
+
 class Triaxial(Ucs):
     """``[loading] test = "triaxial"``."""
 
     name = "triaxial"
     specimen_shapes = ("cylinder",)
-    # flat platens only: a cap moved with the platen from step 0 would load the specimen in its confinement
-    own_keys = ("confining_MPa", "confining_ramp_periods", "confining_hold_periods")
+    config = TriaxialLoading
     load_columns = ("axial_strain", "lateral_strain", "volumetric_strain", "deviatoric_stress_MPa", "axial_stress_MPa",
                     "confining_MPa", "jacket_released", "axial_strain_platen", "load_N", "displacement_mm",
                     "reaction_N", "broken_tensile", "broken_shear")
@@ -145,6 +179,7 @@ class Triaxial(Ucs):
               ("volumetric_strain", "deviatoric_stress_MPa", "volumetric"))
     axis_labels = ("strain from the end of the confinement [-] (compression positive)", "deviatoric stress [MPa]")
     marks = (("sigma_cd_MPa", "sigma_cd"), ("sigma_ci_MPa", "sigma_ci"))
+    validity_labels = Ucs.validity_labels + (("confinement_break_fraction", "pre-peak breaks in the hydrostatic stage"),)
     stress_column = "deviatoric_stress_MPa"
     # under confinement the residual load can stay above half the peak (friction on the shear band): the run
     # stops when the platen has gone half as far again beyond the smoothed peak as it went to reach it
@@ -163,10 +198,11 @@ class Triaxial(Ucs):
                     "hydrostatic stage, at most 10 %), valid, reasons",
     }
 
-    def check_loading(self, loading) -> None:
-        super().check_loading(loading)
-        if loading.confining_MPa <= 0:
-            raise ValueError("test = 'triaxial' needs confining_MPa > 0 (without confinement it is test = 'ucs')")
+    def check_specimen(self, loading, specimen) -> None:
+        """Flat platens: no caps to fit in the height."""
+
+    def caps(self, loading, radius_max: float) -> dict:
+        return {}
 
     def geometry(self, scene, specimen) -> TriaxialGeometry:
         g = super().geometry(scene, specimen)
@@ -262,7 +298,8 @@ variable        jreleased equal f_jacket
             out["confinement_breaks"] = int(pre_conf.sum())
             ip = int(np.argmax(load["step"].to_numpy() == out["step_at_peak"]))
             out["jacket_released_max_pre_peak"] = int(load["jacket_released"].to_numpy()[: ip + 1].max())
-            out["validity"] = confinement_validity(out["validity"], breaks, out["step_at_peak"], step0)
+            out["validity"] = confinement_validity(Validity.from_dict(out["validity"]), breaks, out["step_at_peak"],
+                                                   step0).to_dict()
             out["definitions"] = ("triaxial: strains from the end of the hydrostatic stage, moduli and thresholds on "
                                   "the deviatoric stress sigma_1 - sigma_3; " + out["definitions"])
         return out
@@ -275,7 +312,6 @@ variable        jreleased equal f_jacket
             f"deviatoric {f('deviatoric_peak_MPa', '{:.3f}', ' MPa')} (raw peak; smoothed sigma_1 "
             f"{f('sigma1_peak_smoothed_MPa', '{:.3f}', ' MPa')}), peak load {f('peak_load_N', '{:.1f}', ' N')}, "
             f"{f('confinement_breaks', '{:d}')} break(s) in the hydrostatic stage")
-        lines["checks"] = validity_lines(s.get("validity"), "end_break_fraction", "pre-peak breaks at the ends")
         return lines
 
 
@@ -291,23 +327,23 @@ def envelope_loading(test: str, confining: float) -> dict:
     if test not in (Triaxial.name, Ucs.name):
         raise ValueError(f"an envelope runs a triaxial scene ([loading] test = {Triaxial.name!r}), not {test!r}")
     if confining == 0:
-        return {"test": Ucs.name, **{key: None for key in Triaxial.own_keys}}
+        return {"test": Ucs.name, **{key: None for key in TriaxialLoading.model_fields
+                                     if key not in UcsLoading.model_fields}}
     return {"test": Triaxial.name, "confining_MPa": float(confining)}
 
 
-def confinement_validity(v: dict, breaks: pd.DataFrame, step_at_peak: int, step0: int,
-                         max_share: float = MAX_CONFINEMENT_SHARE) -> dict:
+def confinement_validity(v: Validity, breaks: pd.DataFrame, step_at_peak: int, step0: int,
+                         max_share: float = MAX_CONFINEMENT_SHARE) -> Validity:
     """:func:`~eild_lmp.loadings.ucs.end_validity`'s verdict and whether the hydrostatic stage (steps before
     ``step0``) damaged the specimen: at most ``max_share`` of the pre-peak breaks in it."""
     step = breaks["step"].to_numpy() if len(breaks) else np.empty(0, np.int64)
     pre = step <= step_at_peak
     share = float((step[pre] < step0).mean()) if pre.any() else None
-    reasons = list(v["reasons"])
+    reason = None
     if share is not None and share > max_share:
-        reasons.append(f"{share:.0%} of the pre-peak breaks happened in the hydrostatic stage (at most "
-                       f"{max_share:.0%} allowed): the confinement damaged the specimen before the axial loading")
-    return {**v, "confinement_break_fraction": share, "valid": not reasons, "reasons": reasons,
-            "criteria": {**v["criteria"], "max_confinement_share": max_share}}
+        reason = (f"{share:.0%} of the pre-peak breaks happened in the hydrostatic stage (at most {max_share:.0%} "
+                  "allowed): the confinement damaged the specimen before the axial loading")
+    return v.with_check("confinement_break_fraction", share, reason, {"max_confinement_share": max_share})
 
 
 __all__ = ["Triaxial", "TriaxialGeometry", "confinement_validity", "envelope_loading", "follow_speed", "membrane_patches"]

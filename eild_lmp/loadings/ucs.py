@@ -33,12 +33,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal, Union
 
 import numpy as np
 import pandas as pd
+from pydantic import Field, PositiveFloat, model_validator
 
-from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, validity_lines, value_formatter
+from eild_lmp.config import Auto
+from eild_lmp.loadings.config import LabLoading, Lateral
+from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter
 from eild_lmp.loadings.platens import Platens, distance_to_platens, held_end_lines, place_platens, platen_lines
+from eild_lmp.loadings.validity import Validity
 
 
 @dataclass(frozen=True)
@@ -100,18 +105,44 @@ def mantle_groups(positions: np.ndarray, radii: np.ndarray, g: UcsGeometry) -> d
     return out
 
 
+class UcsLoading(LabLoading):
+    """``[loading]`` of ``test = "ucs"``."""
+
+    test: Literal["ucs"]
+    platens: Literal["flat", "capped"] = Field(
+        "flat",
+        description="ucs: 'flat' (two rigid platens; a specimen cut from a packing has rough ends, which touch "
+        "them only where they stand out) or 'capped' (the end layers of the specimen, cap_thickness_mm thick, "
+        "are moved rigidly with the platens: a specimen capped or ground flat and bonded to its platens, as a "
+        "lab prepares one)",
+    )
+    cap_thickness_mm: Union[Auto, PositiveFloat] = Field(
+        "auto",
+        description="ucs with platens = 'capped': the spheres whose outer surface lies within this distance of "
+        "an end form that end's cap [mm]; auto = one largest sphere diameter",
+    )
+    lateral: Lateral = "fixed"
+
+    @model_validator(mode="after")
+    def _caps_settings_need_caps(self) -> "UcsLoading":
+        if self.platens == "flat" and (self.cap_thickness_mm != "auto" or self.lateral != "fixed"):
+            raise ValueError("cap_thickness_mm and lateral are the caps' settings: set platens = \"capped\"")
+        return self
+
+
 class Ucs(LoadingTest):
     """``[loading] test = "ucs"``."""
 
     name = "ucs"
     specimen_shapes = ("cylinder", "box")
-    own_keys = ("platens", "cap_thickness_mm", "lateral")
+    config = UcsLoading
     load_columns = ("axial_strain", "lateral_strain", "volumetric_strain", "axial_stress_MPa", "axial_strain_platen",
                     "load_N", "displacement_mm", "reaction_N", "broken_tensile", "broken_shear")
     curves = (("axial_strain", "axial_stress_MPa", "axial"), ("lateral_strain", "axial_stress_MPa", "lateral"),
               ("volumetric_strain", "axial_stress_MPa", "volumetric"))
     axis_labels = ("strain [-] (compression positive)", "axial stress [MPa]")
     marks = (("sigma_cd_MPa", "sigma_cd"), ("sigma_ci_MPa", "sigma_ci"))
+    validity_labels = (("end_break_fraction", "pre-peak breaks at the ends"),)
     summary_keys = {
         **PEAK_KEYS,
         "ucs_MPa": "uniaxial compressive strength: the raw peak load over the cross-section [MPa]",
@@ -128,23 +159,23 @@ class Ucs(LoadingTest):
         "height_mm, area_mm2, diameter_mm": "specimen height between the platens, cross-section, diameter",
     }
 
-    def check_loading(self, loading) -> None:
-        if loading.platens == "flat" and (loading.cap_thickness_mm != "auto" or loading.lateral != "fixed"):
-            raise ValueError("cap_thickness_mm and lateral are the caps' settings: set platens = \"capped\"")
-
     def check_specimen(self, loading, specimen) -> None:
         t = loading.cap_thickness_mm
         if loading.platens == "capped" and t != "auto" and 2.0 * t > 0.5 * specimen.height_mm:
             raise ValueError(f"[loading] cap_thickness_mm = {t} leaves less than half of the {specimen.height_mm} mm "
                              "height between the caps: the gauge slices at 1/4 and 3/4 of the height would lie in them")
 
+    def caps(self, loading, radius_max: float) -> dict:
+        """The caps' geometry fields (``cap_thickness`` [m], ``lateral``); none for flat platens."""
+        if loading.platens != "capped":
+            return {}
+        t = 2.0 * radius_max if loading.cap_thickness_mm == "auto" else loading.cap_thickness_mm * 1e-3
+        return {"cap_thickness": float(t), "lateral": loading.lateral}
+
     def geometry(self, scene, specimen) -> UcsGeometry:
         p = place_platens(specimen.packing.positions, specimen.contact_radii, specimen.packing.box)
-        sp, load = scene.specimen, scene.loading
-        caps = {}
-        if load.platens == "capped":
-            t = 2.0 * float(specimen.packing.radii.max()) if load.cap_thickness_mm == "auto" else load.cap_thickness_mm * 1e-3
-            caps = {"cap_thickness": float(t), "lateral": load.lateral}
+        sp = scene.specimen
+        caps = self.caps(scene.loading, float(specimen.packing.radii.max()))
         if sp.shape == "cylinder":
             d = sp.length_mm * 1e-3
             g = UcsGeometry(**vars(p), area=math.pi * d * d / 4.0, shape="cylinder", diameter=d, **caps)
@@ -257,7 +288,7 @@ variable        gauge equal 1-(c_zg_hi-c_zg_lo)/{_g(z_hi - z_lo)}
                         "sigma_cd_MPa": _mpa(ct.sigma_cd_Pa)})
         except InputError as err:  # too few records before the peak: say so, keep the peak
             out["moduli_note"] = str(err)
-        out["validity"] = end_validity(breaks, out["step_at_peak"], g)
+        out["validity"] = end_validity(breaks, out["step_at_peak"], g).to_dict()
         out["definitions"] = ("axial strain between two gauge slices at 1/4 and 3/4 of the height; young_modulus_GPa: tangent at 40-60 % of the peak stress; young_secant_GPa: at 50 %; "
                               "poisson_ratio: -d(lateral)/d(axial) over 40-60 %; sigma_cd: volumetric strain "
                               "reversal; sigma_ci: the crack volumetric strain leaves 3 sd of its scatter over 10-30 % of the peak (at "
@@ -277,12 +308,12 @@ variable        gauge equal 1-(c_zg_hi-c_zg_lo)/{_g(z_hi - z_lo)}
                 f"  thresholds    sigma_ci {f('sigma_ci_MPa', '{:.3g}', ' MPa')} (breaks: {f('sigma_ci_breaks_MPa', '{:.3g}', ' MPa')}), "
                 f"sigma_cd {f('sigma_cd_MPa', '{:.3g}', ' MPa')}",
             ],
-            "checks": validity_lines(s.get("validity"), "end_break_fraction", "pre-peak breaks at the ends"),
+            "checks": self.validity_lines(s),
         }
 
 
 def end_validity(breaks: pd.DataFrame, step_at_peak: int, g: Platens, end_fraction: float = 0.1,
-                 max_share: float = 0.4) -> dict:
+                 max_share: float = 0.4) -> Validity:
     """Whether a compression test crushed at its ends: the share of pre-peak breaks near the platens."""
     step = breaks["step"].to_numpy() if len(breaks) else np.empty(0)
     z = breaks["z_m"].to_numpy(float) if len(breaks) else np.empty(0)
@@ -296,8 +327,8 @@ def end_validity(breaks: pd.DataFrame, step_at_peak: int, g: Platens, end_fracti
     elif share > max_share:
         reasons.append(f"{share:.0%} of the pre-peak breaks lie within {end_fraction:.0%} of the height of a platen "
                        f"(at most {max_share:.0%} allowed): the ends crushed")
-    return {"end_break_fraction": share, "valid": not reasons, "reasons": reasons, "n_breaks_pre_peak": int(pre.sum()),
-            "criteria": {"end_fraction": end_fraction, "max_share": max_share}}
+    return Validity({"end_break_fraction": share}, tuple(reasons), {"n_breaks_pre_peak": int(pre.sum())},
+                    {"end_fraction": end_fraction, "max_share": max_share})
 
 
 def _mpa(v: float) -> float | None:

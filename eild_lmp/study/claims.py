@@ -68,6 +68,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from eild_lmp.errors import InputError
+from eild_lmp.loadings.validity import Validity
 
 Kind = Literal["range", "point", "direction"]
 
@@ -326,7 +327,7 @@ def evaluate_claims(claims: ClaimFile, runs: dict[tuple[int, str], Any], cases: 
     if cases not in ("valid", "all"):
         raise ValueError(f"cases must be 'valid' or 'all', got {cases!r}")
     use = {k: r for k, r in runs.items()
-           if cases == "all" or bool((r.summary.get("validity") or {}).get("valid"))}
+           if cases == "all" or Validity.holds(r.summary)}
     excluded = {}
     for (_, shape), r in runs.items():
         if (_, shape) not in use:

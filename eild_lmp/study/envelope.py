@@ -21,6 +21,7 @@ from eild_lmp.batch import RankGroups, offset_seeds, run_case
 from eild_lmp.errors import InputError, OutputExistsError
 from eild_lmp.labtests.envelope import fit_hoek_brown, fit_mohr_coulomb
 from eild_lmp.loadings.triaxial import envelope_loading
+from eild_lmp.loadings.validity import Validity
 from eild_lmp.rundir import ended_summary
 from eild_lmp.scene import Scene, as_resolved_now, load_scene, merge_updates, scene_from_dict
 
@@ -60,6 +61,19 @@ def envelope_cases(scene: Scene, confinements: Sequence[float], replicates: int 
                 "UCS" if p == 0 else f"triaxial at {p:g} MPa") + f", replicate {k}"
             out[label] = scene_from_dict(data, source=f"{source} (envelope case {label})")
     return out
+
+
+def cost_order(cases: dict[str, Scene]) -> list[tuple[str, Scene]]:
+    """The cases costliest first, for dealing to rank groups in turn: the highest confinement first.
+
+    A run's length grows with its confinement (a higher peak is reached later and more bonds
+    break before it; 185 s at 0 MPa against 1 721 s at 20 MPa, docs/labtests.md), so dealt in
+    replicate order one group would get every other confinement's cases.
+    """
+    def confinement(item: tuple[str, Scene]) -> float:
+        return float(getattr(item[1].loading, "confining_MPa", 0.0))
+
+    return sorted(cases.items(), key=confinement, reverse=True)
 
 
 def prepare_envelope_dir(out: Path, cases: dict[str, Scene]) -> None:
@@ -106,11 +120,11 @@ def fit_envelope(summaries: dict[str, dict[str, Any] | None]) -> dict[str, Any]:
     points, excluded = [], {}
     for label, s in sorted(summaries.items()):
         pt = strength_point(s or {})
-        valid = bool(((s or {}).get("validity") or {}).get("valid"))
+        v = Validity.of(s)
         if pt is None:
             excluded[label] = (s or {}).get("status", "missing")
-        elif not valid:
-            excluded[label] = "invalid: " + "; ".join(((s or {}).get("validity") or {}).get("reasons", []))
+        elif not (v and v.valid):
+            excluded[label] = v.describe() if v else "invalid: no validity"
         else:
             points.append({"case": label, "sigma3_MPa": pt[0], "sigma1_MPa": pt[1]})
     out: dict[str, Any] = {"points": points, "excluded": excluded}
@@ -153,7 +167,7 @@ def run_envelope(scene_file: str | Path, confinements: Sequence[float], out: str
     with RankGroups(ranks_per_case, f"envelope {scene.name}") as rg:
         collective(lambda: prepare_envelope_dir(out, cases), rg.world)
         statuses = {label: run_case(case, out / label, rg.comm, rg.say, label, checkpoint_every=checkpoint_every,
-                                    retry_failed=retry_failed) for label, case in rg.mine(list(cases.items()))}
+                                    retry_failed=retry_failed) for label, case in rg.mine(cost_order(cases))}
         merged = rg.gather(statuses)
         if merged is None:
             return None
@@ -186,5 +200,5 @@ def envelope_lines(env: dict[str, Any]) -> list[str]:
     return lines
 
 
-__all__ = ["case_label", "envelope_cases", "prepare_envelope_dir", "strength_point",
+__all__ = ["case_label", "envelope_cases", "cost_order", "prepare_envelope_dir", "strength_point",
            "fit_envelope", "run_envelope", "envelope_lines"]

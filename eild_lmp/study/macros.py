@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from eild_lmp.loadings.validity import Validity
+
 
 def macro_keys(test: str) -> list[str]:
     """The test's scalar summary keys (those of its ``summary_keys`` that are numbers)."""
@@ -35,7 +37,7 @@ def macro_table(cases: dict, test: str, valid_only: bool) -> pd.DataFrame:
     for shape in shapes:
         runs = [r for (rep, s), r in sorted(cases.items()) if s == shape]
         if valid_only:
-            runs = [r for r in runs if (r.summary.get("validity") or {}).get("valid", True)]
+            runs = [r for r in runs if Validity.holds(r.summary)]
         for k in keys:
             v = np.array([r.summary.get(k) for r in runs if isinstance(r.summary.get(k), (int, float))], float)
             v = v[np.isfinite(v)]
@@ -63,7 +65,7 @@ def write_macro_report(study_dir: Path, st) -> Path:
     every = macro_table(st.cases, test, valid_only=False)
     write_csv(study_dir / "macros.csv", valid.assign(cases="valid"))
     shapes = list(dict.fromkeys(valid["shape"]))
-    n_valid = {s: sum((r.summary.get("validity") or {}).get("valid", True) for (_, sh), r in st.cases.items()
+    n_valid = {s: sum(Validity.holds(r.summary) for (_, sh), r in st.cases.items()
                       if sh == s) for s in shapes}
     n_all = {s: sum(1 for (_, sh) in st.cases if sh == s) for s in shapes}
     head = "| key | " + " | ".join(f"shape {s}" for s in shapes) + " |"
@@ -75,8 +77,8 @@ def write_macro_report(study_dir: Path, st) -> Path:
     lines += [f"| {k} | " + " | ".join(_cell(valid, s, k) for s in shapes) + " |" for k in macro_keys(test)]
     lines += ["", "All cases (invalid ones included):", "", head, sep]
     lines += [f"| {k} | " + " | ".join(_cell(every, s, k) for s in shapes) + " |" for k in macro_keys(test)]
-    bad = [(key, r.summary["validity"]["reasons"]) for key, r in sorted(st.cases.items())
-           if not (r.summary.get("validity") or {}).get("valid", True)]
+    verdicts = {key: Validity.of(r.summary) for key, r in sorted(st.cases.items())}
+    bad = [(key, v.reasons) for key, v in verdicts.items() if v and not v.valid]
     if bad:
         lines += ["", "Invalid cases:", ""] + [f"- replicate {k[0]} shape {k[1]}: {'; '.join(v)}" for k, v in bad]
     path = study_dir / "report.md"

@@ -18,6 +18,7 @@ from pathlib import Path
 
 
 from eild_lmp.errors import InputError
+from eild_lmp.loadings.validity import Validity
 from eild_lmp.study.results import StudyResults, load_study
 
 RED = '<span style="color:#c00"><b>{}</b></span>'
@@ -99,8 +100,8 @@ def _case_rows(st: StudyResults) -> list[list[str]]:
             rows.append([key, RED.format(status), "-", "-", "-", "-", "-", "-", "-", "-"])
             continue
         s = r.summary
-        v = s.get("validity") or {}
-        valid = "valid" if v.get("valid") else RED.format("INVALID") + ": " + "; ".join(v.get("reasons", ["-"]))
+        v = Validity.of(s)
+        valid = "valid" if v and v.valid else RED.format("INVALID") + ": " + ("; ".join(v.reasons) if v else "-")
         z = s.get("elastic_zone")
         rows.append([
             key, valid, _fmt(s["peak_load_N"], "{:.0f}"), _fmt(s["deflection_at_peak_mm"], "{:.3f}"),
@@ -130,7 +131,7 @@ def _yade_reference(directory: Path | None) -> str:
         try:
             y = read_yade_3pb(d)
             v = flexural_validity(y.load, y.breaks, y.geometry, y.step_at_peak, y.smooth_records)
-            valid = "valid" if v["valid"] else RED.format("INVALID") + ": " + "; ".join(v["reasons"])
+            valid = "valid" if v.valid else RED.format("INVALID") + ": " + "; ".join(v.reasons)
         except InputError:
             valid = "-"
         rows.append([d.name, str(s.get("n_spheres")), _fmt(s.get("peak_load_N"), "{:.0f}"),
@@ -234,7 +235,7 @@ def write_report(study_dir: str | Path, yade_reference: str | Path | None = None
 
     scale = meta.get("scale")
     n_rep = meta["study"].get("replicates", 1)
-    n_valid = sum(bool((r.summary.get("validity") or {}).get("valid")) for r in st.cases.values())
+    n_valid = sum(Validity.holds(r.summary) for r in st.cases.values())
     first = next(iter(st.cases.values()))
     prim = [e for e in entries if e["primary"]]
     prim_all = {e["id"]: e for e in entries_all if e["primary"]}

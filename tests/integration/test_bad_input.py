@@ -59,7 +59,7 @@ def _both(*edits):
 SCENES = [
     # (case, edit, what the message must name)
     ("missing key", _del("specimen.length_mm"), "[specimen] length_mm: required key is missing"),
-    ("missing section", lambda d, t: d.pop("material"), "material: required key is missing"),
+    ("missing section", lambda d, t: d.pop("material"), "[material]: required key is missing"),
     ("unknown key", _set("specimen.lenght_mm", 60.0), "[specimen] lenght_mm: unknown key"),
     ("wrong type", _set("material.young_GPa", "fifty"), "[material] young_GPa"),
     ("units: GPa given in Pa", _set("material.young_GPa", 50e9), "[material] young_GPa"),
@@ -84,6 +84,11 @@ SCENES = [
      "loader_segments"),
     ("AE lambda above what is recorded", lambda d, t: d.setdefault("ae", {}).update(lambda_analysis=6.0),
      "lambda_analysis"),
+    ("unknown test", _set("loading.test", "true_triaxial"), "[loading] test: unknown test; one of"),
+    ("test missing", lambda d, t: d["loading"].pop("test"), "[loading] test: required key is missing"),
+    ("another test's key", _set("loading.confining_MPa", 5.0),
+     "[loading]: Value error, test = 'three_point_bending' has no confining_MPa (keys of test = 'triaxial')"),
+    ("a test's key out of range", _set("loading.loader_segments", 2), "[loading] loader_segments"),
     ("bad scene name", lambda d, t: d.update(name="my beam"), "name"),
     ("packing file missing", lambda d, t: d["specimen"].update(packing_file=str(t / "nowhere.txt")),
      "packing_file: file not found"),

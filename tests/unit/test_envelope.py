@@ -78,7 +78,7 @@ def test_an_envelope_derives_a_ucs_case_at_zero_and_triaxial_cases_elsewhere(tmp
     cases = envelope_cases(scene, [10, 0, 5], replicates=2)
     assert list(cases) == ["p0_rep00", "p5_rep00", "p10_rep00", "p0_rep01", "p5_rep01", "p10_rep01"]
     ucs, tx = cases["p0_rep00"], cases["p10_rep01"]
-    assert ucs.loading.test == "ucs" and ucs.loading.confining_MPa == 0.0
+    assert ucs.loading.test == "ucs" and "confining_MPa" not in ucs.loading.model_dump()
     assert tx.loading.test == "triaxial" and tx.loading.confining_MPa == 10.0
     assert tx.specimen.seed == scene.specimen.seed + 1 and ucs.specimen.seed == scene.specimen.seed
     assert tx.heterogeneity.seed == scene.heterogeneity.seed + 1
@@ -96,7 +96,7 @@ def test_an_envelope_derives_a_ucs_case_at_zero_and_triaxial_cases_elsewhere(tmp
     marker = out / "envelope_cases.json"
     old = json.loads(marker.read_text())
     for case in old.values():
-        case["loading"].pop("confining_hold_periods")
+        case["loading"].pop("polygon_contacts")    # a key of today's schema, at its default
     marker.write_text(json.dumps(old))
     prepare_envelope_dir(out, cases)
     with pytest.raises(OutputExistsError, match="another envelope"):
@@ -107,6 +107,22 @@ def test_an_envelope_derives_a_ucs_case_at_zero_and_triaxial_cases_elsewhere(tmp
     with pytest.raises(OutputExistsError, match="not an envelope directory"):
         prepare_envelope_dir(other, cases)
     assert (other / "notes.txt").read_text() == "mine"
+
+
+def test_two_rank_groups_share_every_confinement_costliest_first():
+    from eild_lmp.batch import deal
+    from eild_lmp.scene import load_scene
+    from eild_lmp.study.envelope import cost_order, envelope_cases
+
+    from ..conftest import INPUTS
+
+    cases = envelope_cases(load_scene(INPUTS / "triaxial_cylinder.toml"), [0, 5, 10, 20], replicates=3)
+    order = [label for label, _ in cost_order(cases)]
+    assert order[:3] == ["p20_rep00", "p20_rep01", "p20_rep02"] and order[-1] == "p0_rep02"
+    groups = deal(order, 2)
+    # in replicate order one group got every 5 and 20 MPa case; dealt costliest first each gets some
+    for p in ("p20", "p10", "p5", "p0"):
+        assert all(any(label.startswith(p + "_") for label in g) for g in groups)
 
 
 def test_the_envelope_fits_the_valid_runs_only():

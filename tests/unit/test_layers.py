@@ -19,6 +19,7 @@ RANKS = {
     # foundations every room may use
     "errors": 0, "": 1,            # "": the package itself (its other names are loaded lazily, by name)
     "_io": 1, "_arrays": 1, "_plugin_sources": 1,
+    "config": 1,                    # the strict base of every configuration section
     # pure definitions: bond laws, rock-mechanics formulas, the shipped scene files
     "laws": 2, "labtests": 2, "examples": 2,
     "loadings": 3,                  # one class per loading test (it declares its shapes and keys)

@@ -12,7 +12,7 @@ from eild_lmp.loadings.base import find_peak, id_group, trailing_mean
 from eild_lmp.loadings.direct_tension import Grips
 from eild_lmp.loadings.platens import Platens, distance_to_platens
 from eild_lmp.loadings.ucs import end_validity
-from eild_lmp.scene import TEST_SHAPES, load_scene, scene_from_dict
+from eild_lmp.scene import load_scene, scene_from_dict
 
 from ..conftest import INPUTS
 
@@ -31,7 +31,8 @@ def _error(data) -> str:
 
 
 def test_registry_matches_the_scene_and_the_examples():
-    assert set(TESTS) == set(TEST_SHAPES)
+    # each test's [loading] model is the scene's for that test
+    assert all(cls.config.model_fields["test"].annotation.__args__ == (name,) for name, cls in TESTS.items())
     for test, name in LAB.items():
         assert test in name and load_scene(INPUTS / name).loading.test == test
     for name, cls in TESTS.items():
@@ -248,12 +249,12 @@ def test_end_validity_flags_crushed_ends_only():
     g = _platens()
     uniform = pd.DataFrame({"step": np.arange(100), "z_m": np.linspace(0.0005, 0.0795, 100)})
     v = end_validity(uniform, 99, g)
-    assert v["valid"] and v["end_break_fraction"] == pytest.approx(0.2, abs=0.02)
+    assert v.valid and v.shares["end_break_fraction"] == pytest.approx(0.2, abs=0.02)
     ends = pd.DataFrame({"step": np.arange(100), "z_m": np.r_[np.full(60, 0.002), np.linspace(0.01, 0.07, 40)]})
     v = end_validity(ends, 99, g)
-    assert not v["valid"] and "the ends crushed" in v["reasons"][0]
+    assert not v.valid and "the ends crushed" in v.reasons[0]
     # breaks after the peak do not count
-    assert end_validity(ends, 10, g)["end_break_fraction"] == 1.0
+    assert end_validity(ends, 10, g).shares["end_break_fraction"] == 1.0
 
 
 def test_grips_members_and_gauge():

@@ -149,8 +149,12 @@ def test_an_earlier_resolved_scene_without_a_new_key_is_the_same_scene(small_sce
 
     now = small_scene.to_toml_dict()
     earlier = copy.deepcopy(now)
-    del earlier["loading"]["jaw_arc_deg"]    # as if written before the key existed (its default is 0)
+    del earlier["loading"]["cap_width_diameters"]    # as if written before the key existed (its default is 1)
     assert earlier != now and as_resolved_now(earlier) == now
+    # written when every test's [loading] keys were every scene's: another test's keys at their defaults
+    flat = copy.deepcopy(now)
+    flat["loading"].update(jaw_arc_deg=0.0, platens="flat", confining_MPa=0.0, end_zone_mm=0.0)
+    assert as_resolved_now(flat) == now
     cp = Checkpoint(step=1000, restart=tmp_path / "r", states={}, n_ranks=1,
                     meta={"scene": earlier, "plugin": fingerprint()})
     check_resumable(RunDirectory(tmp_path), cp, small_scene, 1)

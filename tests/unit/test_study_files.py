@@ -178,7 +178,7 @@ def test_a_study_directory_written_before_a_new_scene_key_is_still_this_study(tm
     study = Study(INPUTS / "paper_study.toml", scale=0.25, replicates=1)
     have = json.loads(json.dumps(study.resolved()))
     for case in have["cases"].values():
-        del case["loading"]["jaw_arc_deg"]    # a key of today's schema, at its default
+        del case["loading"]["cap_width_diameters"]    # a key of today's schema, at its default
     (tmp_path / "study.json").write_text(json.dumps(have))
     prepare_study_dir(study, tmp_path)
     other = copy.deepcopy(have)

@@ -41,16 +41,16 @@ def _breaks(step_at_peak, x_post, x_pre=(), z_pre=()):
 def test_a_flexural_failure_is_valid():
     load, peak = _load()
     v = flexural_validity(load, _breaks(peak, [118e-3, 121e-3, 125e-3] * 5), GEOM, peak, smooth_records=10)
-    assert v["valid"] and not v["reasons"]
-    assert v["midspan_break_fraction"] == 1.0 and v["loader_zone_break_fraction"] == 0.0
-    assert v["support_reaction_min_share"] == pytest.approx(1.0)
+    assert v.valid and not v.reasons
+    assert v.shares["midspan_break_fraction"] == 1.0 and v.shares["loader_zone_break_fraction"] == 0.0
+    assert v.shares["support_reaction_min_share"] == pytest.approx(1.0)
 
 
 def test_a_support_that_unloads_fails_the_test():
     load, peak = _load(r2_drop=True)
     assert support_reaction_min_share(load, peak, 10) < 0.3
     v = flexural_validity(load, _breaks(peak, [120e-3] * 10), GEOM, peak, smooth_records=10)
-    assert not v["valid"] and "unloaded" in " ".join(v["reasons"])
+    assert not v.valid and "unloaded" in " ".join(v.reasons)
 
 
 def test_a_rupture_off_mid_span_and_damage_at_a_loader_fail():
@@ -58,19 +58,19 @@ def test_a_rupture_off_mid_span_and_damage_at_a_loader_fail():
     # post-peak breaks at the support end; pre-peak breaks just above support 2's contact line
     x_pre, z_pre = [230e-3] * 5 + [120e-3] * 5, [1e-3] * 5 + [10e-3] * 5
     v = flexural_validity(load, _breaks(peak, [225e-3] * 8 + [120e-3] * 2, x_pre, z_pre), GEOM, peak, 10)
-    assert v["midspan_break_fraction"] == pytest.approx(0.2)
-    assert v["loader_zone_break_fraction"] == pytest.approx(0.5)
-    assert not v["valid"] and len(v["reasons"]) == 2
+    assert v.shares["midspan_break_fraction"] == pytest.approx(0.2)
+    assert v.shares["loader_zone_break_fraction"] == pytest.approx(0.5)
+    assert not v.valid and len(v.reasons) == 2
     # the thresholds are the scene's to set
     lax = ValidityCriteria(midspan_min_fraction=0.1, loader_zone_max_fraction=0.6)
     assert flexural_validity(load, _breaks(peak, [225e-3] * 8 + [120e-3] * 2, x_pre, z_pre), GEOM, peak, 10,
-                             lax)["valid"]
+                             lax).valid
 
 
 def test_no_break_after_the_peak_cannot_be_valid():
     load, peak = _load()
     v = flexural_validity(load, _breaks(peak, []), GEOM, peak, 10)
-    assert v["midspan_break_fraction"] is None and not v["valid"]
+    assert v.shares["midspan_break_fraction"] is None and not v.valid
 
 
 def test_loader_contact_lines_touch_the_beam_faces():
@@ -86,11 +86,11 @@ def test_yade_paper_size_reference_is_invalid_for_the_reasons_findings_gives():
 
     y = read_yade_3pb(SHARED / "paper_size" / "runs" / "shape4")
     v = flexural_validity(y.load, y.breaks, y.geometry, y.step_at_peak, y.smooth_records)
-    assert not v["valid"]
-    assert v["support_reaction_min_share"] < 0.8
-    assert v["loader_zone_break_fraction"] > 0.1
-    assert v["midspan_break_fraction"] < 0.8
-    assert len(v["reasons"]) == 3
+    assert not v.valid
+    assert v.shares["support_reaction_min_share"] < 0.8
+    assert v.shares["loader_zone_break_fraction"] > 0.1
+    assert v.shares["midspan_break_fraction"] < 0.8
+    assert len(v.reasons) == 3
 
 
 def test_engagement_and_pads_need_polygon_loaders(scene_dict):
