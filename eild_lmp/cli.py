@@ -112,8 +112,7 @@ def _cmd_envelope(args) -> int:
     if rt.rank() == 0:
         print("\n".join(envelope_lines(env)))
         print(f"  envelope {args.out}/envelope.json")
-    ok = rt.comm().bcast(env is not None and all(v == "completed" for v in env["statuses"].values())
-                         and "error" not in env["mohr_coulomb"], root=0)
+    ok = all(v == "completed" for v in env["statuses"].values()) and "error" not in env["mohr_coulomb"]
     return 0 if ok else 1
 
 

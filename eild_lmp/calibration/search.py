@@ -155,8 +155,8 @@ def run_calibration(path: str | Path, out: str | Path, progress: bool = False) -
         study = _open_study(cfg, out) if world.Get_rank() == 0 else None
         t0 = time.perf_counter()
         while True:
-            todo = _next_batch(cfg, study, out, batch) if world.Get_rank() == 0 else None
-            todo = world.bcast(todo, root=0)
+            # rank 0's work goes through collective: an error there must not leave the others waiting
+            todo = collective(lambda: _next_batch(cfg, study, out, batch), world)
             if not todo:
                 break
             cases = [(number, c) for number, params in todo for c in case_scenes(cfg, path.parent, params)]
@@ -165,12 +165,8 @@ def run_calibration(path: str | Path, out: str | Path, progress: bool = False) -
                 run_case(c.scene, out / "cases" / c.key, rg.comm, rg.say, f"trial {number} {c.test} seed {c.seed}",
                          progress=progress and rg.groups == 1)
             world.Barrier()
-            if world.Get_rank() == 0:
-                _tell(cfg, study, out, todo, cases, time.perf_counter() - t_round)
-        result = None
-        if world.Get_rank() == 0:
-            result = write_report(cfg, path, out, study, wall_s=time.perf_counter() - t0)
-        return world.bcast(result, root=0)
+            collective(lambda: _tell(cfg, study, out, todo, cases, time.perf_counter() - t_round), world)
+        return collective(lambda: write_report(cfg, path, out, study, wall_s=time.perf_counter() - t0), world)
 
 
 def evaluate_params(path: str | Path, params: dict[str, float], out: str | Path) -> dict:
@@ -179,25 +175,25 @@ def evaluate_params(path: str | Path, params: dict[str, float], out: str | Path)
     The cases go to ``out/cases`` (the same cache as the calibration's), dealt to the
     MPI rank groups; every rank gets the measured targets (:func:`measured`).
     """
+    from eild_lmp.lammps.runtime import collective
 
     cfg, path = load_calibration(path)
     with RankGroups(cfg.calibration.ranks_per_case, cfg.calibration.name) as rg:
         world = rg.world
         out = Path(out)
         cases = case_scenes(cfg, path.parent, params)
-        if world.Get_rank() == 0:
-            (out / "cases").mkdir(parents=True, exist_ok=True)
-        world.Barrier()
+        collective(lambda: (out / "cases").mkdir(parents=True, exist_ok=True), world)
         for c in rg.mine(cases):
             run_case(c.scene, out / "cases" / c.key, rg.comm, lambda m: None, f"{c.test} seed {c.seed}")
         world.Barrier()
-        result = None
-        if world.Get_rank() == 0:
+
+        def conclude():
             summaries: dict[str, list[dict]] = {}
             for c in cases:
                 summaries.setdefault(c.test, []).append(ended_summary(out / "cases" / c.key) or {})
-            result = measured(cfg, summaries)
-        return world.bcast(result, root=0)
+            return measured(cfg, summaries)
+
+        return collective(conclude, world)
 
 
 def _tell(cfg, study, out: Path, todo, cases, wall_s: float) -> None:

@@ -357,13 +357,14 @@ def run_study(study: Study, out: str | Path, progress: bool = True, retry_failed
                                           checkpoint_every=study.config.study.checkpoint_every,
                                           progress=progress and rg.groups == 1, retry_failed=retry_failed)
         merged = rg.gather(statuses)
-        result = {"cases": {}, "report": None}
-        if merged is not None:
-            result["cases"] = {c.key: merged.get(c.key, "missing") for c in study.cases}
-            if report and all(v in ("completed", "failed") for v in result["cases"].values()) and \
-                    any(v == "completed" for v in result["cases"].values()):
-                result["report"] = str(write_report(out))
-        return world.bcast(result, root=0)
+
+        def conclude():
+            cases = {c.key: merged.get(c.key, "missing") for c in study.cases}
+            done = all(v in ("completed", "failed") for v in cases.values()) and "completed" in cases.values()
+            return {"cases": cases, "report": str(write_report(out)) if report and done else None}
+
+        # through collective: a report that fails on rank 0 must not leave the others waiting
+        return collective(conclude, world)
 
 
 __all__ = ["Study", "StudyConfig", "Case", "run_study", "shape_label", "prepare_study_dir",

@@ -152,8 +152,8 @@ def _num(v: float) -> float | None:
 
 def run_envelope(scene_file: str | Path, confinements: Sequence[float], out: str | Path, replicates: int = 1,
                  ranks_per_case: int = 1, checkpoint_every: int | None = None,
-                 retry_failed: bool = False) -> dict[str, Any] | None:
-    """Run an envelope's cases (every rank calls this) and fit them; the envelope on rank 0, None elsewhere.
+                 retry_failed: bool = False) -> dict[str, Any]:
+    """Run an envelope's cases (every rank calls this) and fit them; the envelope (on every rank).
 
     Every case scene is derived and checked, and the directory claimed, before the first case runs.
     """
@@ -169,16 +169,19 @@ def run_envelope(scene_file: str | Path, confinements: Sequence[float], out: str
         statuses = {label: run_case(case, out / label, rg.comm, rg.say, label, checkpoint_every=checkpoint_every,
                                     retry_failed=retry_failed) for label, case in rg.mine(cost_order(cases))}
         merged = rg.gather(statuses)
-        if merged is None:
-            return None
-        result = fit_envelope({label: ended_summary(out / label) for label in cases})
-        result["statuses"] = {label: merged.get(label, "missing") for label in cases}
-        write_text(out / "envelope.json", json.dumps(result, indent=1) + "\n")
-        if result["points"]:
-            from eild_lmp.viz.plots import envelope, save
 
-            save(envelope(result), out / "envelope.png")
-        return result
+        def conclude():
+            result = fit_envelope({label: ended_summary(out / label) for label in cases})
+            result["statuses"] = {label: merged.get(label, "missing") for label in cases}
+            write_text(out / "envelope.json", json.dumps(result, indent=1) + "\n")
+            if result["points"]:
+                from eild_lmp.viz.plots import envelope, save
+
+                save(envelope(result), out / "envelope.png")
+            return result
+
+        # through collective: a fit or a figure that fails on rank 0 must not leave the others waiting
+        return collective(conclude, rg.world)
 
 
 def envelope_lines(env: dict[str, Any]) -> list[str]:

@@ -102,6 +102,10 @@ def _case_rows(st: StudyResults) -> list[list[str]]:
         s = r.summary
         v = Validity.of(s)
         valid = "valid" if v and v.valid else RED.format("INVALID") + ": " + ("; ".join(v.reasons) if v else "-")
+
+        def share(key, v=v):
+            return v.shares.get(key) if v else None
+
         z = s.get("elastic_zone")
         rows.append([
             key, valid, _fmt(s["peak_load_N"], "{:.0f}"), _fmt(s["deflection_at_peak_mm"], "{:.3f}"),
@@ -109,8 +113,8 @@ def _case_rows(st: StudyResults) -> list[list[str]]:
             + (f" (+{z['n_would_break']} held)" if z else ""),
             str(len(r.events)) if r.events is not None else "-",
             _fmt(metrics.ipz_width_mm(r), "{:.1f}"),
-            f"{_fmt(v.get('midspan_break_fraction'), '{:.2f}')} / {_fmt(v.get('support_reaction_min_share'), '{:.2f}')}"
-            f" / {_fmt(v.get('loader_zone_break_fraction'), '{:.2f}')}",
+            f"{_fmt(share('midspan_break_fraction'), '{:.2f}')} / {_fmt(share('support_reaction_min_share'), '{:.2f}')}"
+            f" / {_fmt(share('loader_zone_break_fraction'), '{:.2f}')}",
             _fmt(s.get("wall_s"), "{:.0f}"),
         ])
     return rows
