@@ -51,6 +51,11 @@ class RunPlan:
         Neighbour skin and ghost cutoff [m].
     contact_kn, contact_kt, contact_mu : float
         Sphere-sphere contact (after breakage or between unbonded spheres).
+    contact_roll_k, contact_roll_mu : float
+        Its rolling resistance (``rolling sds``: spring [N/m] on the rolling displacement, moment
+        cap mu_r Fn R_eff); ``contact_roll_mu`` 0: none.
+    contact_twist : bool
+        Its twisting resistance (``twisting marshall``).
     wall_mu : float
         Sphere-loader friction coefficient (the walls' stiffness follows from E and nu of both).
     support_mu, piston_mu : float
@@ -103,6 +108,9 @@ class RunPlan:
     contact_kn: float
     contact_kt: float
     contact_mu: float
+    contact_roll_k: float
+    contact_roll_mu: float
+    contact_twist: bool
     wall_mu: float
     damping: float
     vp: float
@@ -292,6 +300,11 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         contact_kn=float(kn_c),
         contact_kt=float(mat.ks_over_kn * kn_c),
         contact_mu=float(mu),
+        # Ai et al. (2011): the rolling moment's stiffness 2.25 kn mu_r^2 R_eff^2; sds's spring acts on the
+        # rolling displacement R_eff theta and its force on the lever R_eff, so k_roll = 2.25 mu_r^2 kn
+        contact_roll_k=float(2.25 * mat.rolling_friction ** 2 * kn_c),
+        contact_roll_mu=float(mat.rolling_friction),
+        contact_twist=bool(mat.twisting_resistance),
         wall_mu=float(mu_w),
         damping=float(sol.damping),
         damping_velocity=str(sol.damping_velocity),

@@ -183,7 +183,7 @@ timestep        {_g(plan.dt)}
 {law.bond_section()}
 # ---- sphere-sphere contacts: linear spring kn = E r_mean, Coulomb friction tan(phi)
 pair_style      granular
-pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_g(plan.contact_kt)} 0.0 {_g(plan.contact_mu)} damping mass_velocity
+pair_coeff      * * hooke {_g(plan.contact_kn)} 0.0 tangential linear_history {_g(plan.contact_kt)} 0.0 {_g(plan.contact_mu)} damping mass_velocity{_resistance(plan)}
 {test.system_section(specimen, plan)}{RUN_PART_MARK}
 {test.deck_section(specimen, plan)}
 # ---- integration with local non-viscous damping on forces and torques (Yade's NewtonIntegrator)
@@ -228,6 +228,16 @@ thermo_modify   lost error norm no flush yes
 uncompute       thermo_pe
 uncompute       thermo_press
 """
+
+
+def _resistance(plan: RunPlan) -> str:
+    """The contacts' rolling and twisting terms of ``pair_coeff`` ("" without them: JCFpm's contacts)."""
+    out = ""
+    if plan.contact_roll_mu > 0:
+        out += f" rolling sds {_g(plan.contact_roll_k)} 0.0 {_g(plan.contact_roll_mu)}"
+    if plan.contact_twist:
+        out += " twisting marshall"
+    return out
 
 
 def resume_script(setup_text: str, plan: RunPlan) -> str:
