@@ -45,15 +45,18 @@ def _value(text: str):
     return t == "true" if t in ("true", "false") else float(t)
 
 
-def study_file(out: Path, test: str, material: dict, replicates: int) -> Path:
-    tag = "_".join(f"{k}{str(v).replace('.', 'p')}" for k, v in material.items())
+def study_file(out: Path, test: str, material: dict, replicates: int, solver: dict | None = None) -> Path:
+    tag = "_".join(f"{k}{str(v).replace('.', 'p')}" for k, v in {**material, **(solver or {})}.items())
     name = f"ms_{test}_{tag}"
     p = out / f"{name}.toml"
     overrides = ", ".join(f"{k} = {json.dumps(v)}" for k, v in material.items())
-    p.write_text(f'[study]\nname = "{name}"\ndescription = "{test} at {overrides}"\n'
-                 f'base_scene = "{ROOT / "inputs" / TESTS[test]}"\nshapes = [4]\nreplicates = {replicates}\n'
-                 f'figure_shape = 4\ncheckpoint_every = 20000\nclaims = "none"\n\n'
-                 f'[overrides]\nmaterial = {{ {overrides} }}\n')
+    text = (f'[study]\nname = "{name}"\ndescription = "{test} at {overrides}"\n'
+            f'base_scene = "{ROOT / "inputs" / TESTS[test]}"\nshapes = [4]\nreplicates = {replicates}\n'
+            f'figure_shape = 4\ncheckpoint_every = 20000\nclaims = "none"\n\n'
+            f'[overrides]\nmaterial = {{ {overrides} }}\n')
+    if solver:
+        text += "solver = { " + ", ".join(f"{k} = {json.dumps(v)}" for k, v in solver.items()) + " }\n"
+    p.write_text(text)
     return p
 
 
@@ -63,6 +66,8 @@ def main() -> int:
     ap.add_argument("--values", default="1.329,1.45,1.55", help="its values, comma-separated")
     ap.add_argument("--with", dest="also", action="append", default=[], metavar="KEY=VALUE",
                     help="another [material] setting of every case (repeatable)")
+    ap.add_argument("--solver", action="append", default=[], metavar="KEY=VALUE",
+                    help="a [solver] setting of every case, e.g. bond_law=bpm_rotational (repeatable)")
     ap.add_argument("--tests", default=",".join(TESTS))
     ap.add_argument("--replicates", type=int, default=3)
     ap.add_argument("--out", default="runs/material_sweep")
@@ -74,19 +79,24 @@ def main() -> int:
     unknown = sorted(set(tests) - set(TESTS))
     if unknown:
         ap.error(f"--tests: unknown {unknown}; one of {sorted(TESTS)}")
-    also = {}
-    for item in args.also:
-        k, sep, v = item.partition("=")
-        if not sep:
-            ap.error(f"--with needs KEY=VALUE, got {item!r}")
-        also[k] = _value(v)
+    def pairs(items, option, text=False):
+        out = {}
+        for item in items:
+            k, sep, v = item.partition("=")
+            if not sep:
+                ap.error(f"{option} needs KEY=VALUE, got {item!r}")
+            out[k] = v if text else _value(v)
+        return out
+
+    also = pairs(args.also, "--with")
+    solver = pairs(args.solver, "--solver", text=True)
     out = Path(args.out).resolve()
     out.mkdir(parents=True, exist_ok=True)
     values = [_value(x) for x in args.values.split(",")]
     results = {}
     for x in values:
         for test in tests:
-            f = study_file(out, test, {args.key: x, **also}, args.replicates)
+            f = study_file(out, test, {args.key: x, **also}, args.replicates, solver)
             d = out / f.stem
             print(f"{args.key} {x}: {test} ...", flush=True)
             subprocess.run([str(BIN / "eild-lmp"), "study", str(f), "--out", str(d), "--no-progress"], check=True,

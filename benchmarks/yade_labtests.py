@@ -4,7 +4,8 @@
 
 For each case: builds eild-lmp's specimen of the shipped example (smaller, Table 1,
 shape 4, seed 1), writes its packing and per-bond alpha_w as files, runs eild-lmp on a
-scene that reads those files (platens with two triangular facets each, as Yade), and
+scene that reads those files (platens with two triangular facets each, as Yade; or the
+end spheres held, the UCS caps or the Brazilian jaws, `lateral` fixed or free), and
 Yade (benchmarks/yade_platens.py, one thread) on the same files, dt, damping, platen
 speed, stop rule and strain gauges; then prints peak stress, Young's modulus (UCS: the
 tangent at 40-60 % of the peak against the gauge strain, the same function on both
@@ -29,9 +30,15 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 BIN = Path(sys.executable).parent
 
+_UCS_SIZE = {"length_mm": 30.0, "depth_mm": 30.0, "height_mm": 60.0}
+#: case -> (example, its updates): flat platens, the caps of issue 28 both ways, the example's jaws both ways
 CASES = {
-    "ucs": ("ucs_cylinder.toml", {"specimen": {"length_mm": 30.0, "depth_mm": 30.0, "height_mm": 60.0}}),
+    "ucs": ("ucs_cylinder.toml", {"specimen": _UCS_SIZE}),
+    "ucs_capped_fixed": ("ucs_cylinder.toml", {"specimen": _UCS_SIZE, "loading": {"platens": "capped"}}),
+    "ucs_capped_free": ("ucs_cylinder.toml", {"specimen": _UCS_SIZE,
+                                              "loading": {"platens": "capped", "lateral": "free"}}),
     "brazilian": ("brazilian_disc.toml", {}),
+    "brazilian_free": ("brazilian_disc.toml", {"loading": {"lateral": "free"}}),
 }
 
 
@@ -42,7 +49,8 @@ def _file_scene(name: str, updates: dict, out: Path):
     from eild_lmp.scene import load_scene, merge_updates, scene_from_dict
 
     base = load_scene(ROOT / "inputs" / name)
-    data = merge_updates(base.to_toml_dict(), {**updates, "loading": {"polygon_contacts": "facets"}})
+    data = merge_updates(base.to_toml_dict(), {**updates, "loading": {**updates.get("loading", {}),
+                                                                     "polygon_contacts": "facets"}})
     sp = build_specimen(scene_from_dict(data, base=ROOT / "inputs"))
     out.mkdir(parents=True, exist_ok=True)
     write_packing_file(sp.packing, out / "packing.txt")
@@ -63,6 +71,7 @@ def _file_scene(name: str, updates: dict, out: Path):
 
 def _setup(run: Path, out: Path) -> Path:
     """setup.json for the Yade script, from eild-lmp's run directory (the same numbers both codes use)."""
+    from eild_lmp.loadings.brazilian import BrazilianGeometry
     from eild_lmp.loadings.ucs import UcsGeometry, gauge_groups, mantle_groups
     from eild_lmp.model.specimen import build_specimen
     from eild_lmp.scene import load_scene
@@ -87,9 +96,19 @@ def _setup(run: Path, out: Path) -> Path:
     g = dict(g, xc=g["xc"] + off["x"], yc=g["yc"] + off["y"], y_lo=g["y_lo"] + off["y"], y_hi=g["y_hi"] + off["y"],
              z_top=g["z_top"] + off["z"], z_bottom=g["z_bottom"] + off["z"])
     setup["platens"] = g
+    sp = build_specimen(scene)
+    ours_g = plan["geometry"]  # the groups in eild-lmp's own frame
+    held = None
+    if s["test"] == "ucs" and ours_g.get("cap_thickness"):
+        held = UcsGeometry(**{k: ours_g[k] for k in UcsGeometry.__dataclass_fields__}).cap_members(
+            sp.packing.positions, sp.packing.radii)
+    elif s["test"] == "brazilian" and ours_g.get("jaw_arc_deg"):
+        held = BrazilianGeometry(**{k: ours_g[k] for k in BrazilianGeometry.__dataclass_fields__}).jaw_members(
+            sp.packing.positions)
+    if held is not None:
+        # the spheres moved with the platens instead of the facets (sphere indices are the file's)
+        setup["held"] = {"lo": held[0].tolist(), "hi": held[1].tolist(), "lateral": ours_g["lateral"]}
     if s["test"] == "ucs":
-        sp = build_specimen(scene)
-        ours_g = plan["geometry"]  # the groups in eild-lmp's own frame
         geom = UcsGeometry(**{k: ours_g[k] for k in UcsGeometry.__dataclass_fields__})
         (lo, zl), (hi, zh) = gauge_groups(sp.packing.positions, sp.packing.radii, geom).values()
         (mantle, rho0), = mantle_groups(sp.packing.positions, sp.packing.radii, geom).values()
@@ -106,7 +125,7 @@ def _numbers(test: str, stress: np.ndarray, gauge: np.ndarray) -> dict:
 
     i = int(np.argmax(stress))
     out = {"peak_MPa": float(stress[i] / 1e6)}
-    if test == "ucs":
+    if gauge is not None:
         out["E_GPa"] = elastic_constants(stress[: i + 1], gauge[: i + 1]).young_tangent_Pa / 1e9
     return out
 
@@ -114,11 +133,16 @@ def _numbers(test: str, stress: np.ndarray, gauge: np.ndarray) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, required=True)
-    ap.add_argument("--cases", default="ucs,brazilian")
+    ap.add_argument("--cases", default=",".join(CASES), help=f"comma-separated, of {', '.join(CASES)}")
     ap.add_argument("--yade", default="yade")
     args = ap.parse_args()
     rows = []
-    for case in args.cases.split(","):
+    args.out = args.out.resolve()  # the scene names its files by path, read from the scene's directory
+    cases = args.cases.split(",")
+    unknown = [c for c in cases if c not in CASES]
+    if unknown:
+        ap.error(f"--cases: unknown {unknown}; of {', '.join(CASES)}")
+    for case in cases:
         name, updates = CASES[case]
         d = args.out / case
         scene = _file_scene(name, updates, d)
@@ -135,7 +159,7 @@ def main() -> int:
         ours = pd.read_csv(d / "ours" / "load.csv")
         yade = np.loadtxt(d / "yade" / "load.txt", ndmin=2)
         g = s["plan"]["geometry"]
-        if case == "ucs":
+        if s["test"] == "ucs":
             area = g["area"]
             a = _numbers(case, ours["load_N"].to_numpy() / area, ours["axial_strain"].to_numpy())
             b = _numbers(case, yade[:, 3] / area, yade[:, 5])

@@ -6,8 +6,9 @@
 
 ``setup.json`` (written by benchmarks/yade_labtests.py from an eild-lmp run directory)
 gives the packing and alpha_w files, Table 1, dt, damping, the platen speed, the
-platens (two triangular facets each, the same diagonal as eild-lmp's ``facets`` mode)
-and the spheres that measure the strains. The JCFpm set-up is the shared harness's
+platens (two triangular facets each, the same diagonal as eild-lmp's ``facets`` mode),
+or ``held``: the end spheres (UCS caps, Brazilian jaws) moved along the load, ``lateral``
+``free`` (``blockedDOFs = 'x'``) or ``fixed`` (``'xyzXYZ'``), and the spheres that measure the strains. The JCFpm set-up is the shared harness's
 (run_3pb.py): bonds at iteration 0 with gamma_int, per-bond alpha_w after it,
 cohesiveTresholdIteration 10, walls FrictMat(80 GPa, 0.45, 45 deg); the stop rule is
 eild-lmp's (the trailing mean of the load over 2 H / vp below half its peak for 5
@@ -47,8 +48,16 @@ xc, h, ylo, yhi = g['xc'], g['half_width'], g['y_lo'], g['y_hi']
 zt, zb = g['z_top'], g['z_bottom']
 top_tris = [[(xc - h, yhi, zt), (xc - h, ylo, zt), (xc + h, ylo, zt)], [(xc + h, ylo, zt), (xc + h, yhi, zt), (xc - h, yhi, zt)]]
 bot_tris = [[(xc + h, yhi, zb), (xc + h, ylo, zb), (xc - h, ylo, zb)], [(xc - h, ylo, zb), (xc - h, yhi, zb), (xc + h, yhi, zb)]]
-top = [O.bodies.append(facet([yade_point(v) for v in t], material=wallMat, fixed=True)) for t in top_tris]
-bot = [O.bodies.append(facet([yade_point(v) for v in t], material=wallMat, fixed=True)) for t in bot_tris]
+HELD = S.get('held')
+if HELD:
+    # the end spheres move with the platens instead of facets (eild-lmp's caps or jaws): along the load
+    # only, free across it and rotating ('x', the file's height) or held in every direction ('xyzXYZ')
+    top, bot = list(HELD['hi']), list(HELD['lo'])
+    for i in top + bot:
+        O.bodies[i].state.blockedDOFs = 'x' if HELD['lateral'] == 'free' else 'xyzXYZ'
+else:
+    top = [O.bodies.append(facet([yade_point(v) for v in t], material=wallMat, fixed=True)) for t in top_tris]
+    bot = [O.bodies.append(facet([yade_point(v) for v in t], material=wallMat, fixed=True)) for t in bot_tris]
 
 ip2 = Ip2_JCFpmMat_JCFpmMat_JCFpmPhys(cohesiveTresholdIteration=10, xSectionWeibullShapeParameter=0.0)
 law = Law2_ScGeom_JCFpmPhys_JointedCohesiveFrictionalPM(recordCracks=False, Key='lab', label='law')
@@ -58,7 +67,7 @@ O.engines = [
     InteractionLoop([Ig2_Sphere_Sphere_ScGeom(interactionDetectionFactor=m['gamma'], label='SSgeom'), Ig2_Facet_Sphere_ScGeom()],
                     [Ip2_FrictMat_FrictMat_FrictPhys(), ip2],
                     [law, Law2_ScGeom_FrictPhys_CundallStrack()]),
-    TranslationEngine(ids=top, translationAxis=(1, 0, 0), velocity=0.0, label='platen'),
+    *([] if HELD else [TranslationEngine(ids=top, translationAxis=(1, 0, 0), velocity=0.0, label='platen')]),
     PyRunner(iterPeriod=S['record_every'], command='record()', label='recorder', dead=True),
     NewtonIntegrator(damping=S['damping']),
 ]
@@ -126,7 +135,11 @@ def record():
         O.pause()
 
 
-platen.velocity = -S['velocity']
+if HELD:
+    for i in top:
+        O.bodies[i].state.vel = Vector3(-S['velocity'], 0, 0)
+else:
+    platen.velocity = -S['velocity']
 recorder.dead = False
 T1 = time.time()
 while not st['stop']:
