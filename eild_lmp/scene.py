@@ -146,13 +146,15 @@ class MaterialConfig(Section):
         description="gamma_int: pairs closer than gamma_int*(Ra+Rb) are bonded"
     )
     rolling_friction: Annotated[float, Field(ge=0, le=1)] = Field(
-        0.0, description="rolling resistance mu_r of the sphere-sphere contacts (broken bonds, new contacts): "
-        "LAMMPS pair granular's `rolling sds`, the rolling moment capped at mu_r Fn R_eff, its stiffness "
-        "2.25 mu_r^2 kn R_eff^2 (Ai et al. 2011, 3D); 0 = none, as JCFpm and Yade [-]"
+        0.0, description="rolling resistance mu_r of the contact law (LAMMPS pair granular's `rolling sds`: the "
+        "rolling moment capped at mu_r Fn R_eff, its stiffness 2.25 mu_r^2 kn R_eff^2, Ai et al. 2011, 3D). It acts "
+        "on pairs without a bond: spheres never bonded that touch and, with bond_law = 'bpm_rotational', broken "
+        "bonds (jcfpm keeps a broken bond in its own frictional law: docs/labtests.md); 0 = none, as JCFpm and Yade [-]"
     )
     twisting_resistance: bool = Field(
-        False, description="twisting resistance of the sphere-sphere contacts: pair granular's `twisting "
-        "marshall` (stiffness and friction from the tangential spring, Marshall 2009); false = none, as JCFpm"
+        False, description="twisting resistance of the contact law: pair granular's `twisting marshall` (stiffness "
+        "and friction from the tangential spring, Marshall 2009), on the same pairs as rolling_friction; false = none, "
+        "as JCFpm"
     )
 
 

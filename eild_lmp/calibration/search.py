@@ -152,7 +152,13 @@ def run_calibration(path: str | Path, out: str | Path, progress: bool = False) -
         # every test scene must build before anything is written
         collective(lambda: case_scenes(cfg, path.parent, {k: p.low for k, p in cfg.parameters.items()}), world)
         out = collective(lambda: _prepare(cfg, path, out), world)
-        study = _open_study(cfg, out) if world.Get_rank() == 0 else None
+        opened = {}  # the search's study lives on rank 0; opening it there may fail like any rank-0 work
+
+        def open_study():
+            opened["study"] = _open_study(cfg, out)
+
+        collective(open_study, world)
+        study = opened.get("study")
         t0 = time.perf_counter()
         while True:
             # rank 0's work goes through collective: an error there must not leave the others waiting
