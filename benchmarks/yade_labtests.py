@@ -39,6 +39,7 @@ CASES = {
                                               "loading": {"platens": "capped", "lateral": "free"}}),
     "brazilian": ("brazilian_disc.toml", {}),
     "brazilian_free": ("brazilian_disc.toml", {"loading": {"lateral": "free"}}),
+    "brazilian_free30": ("brazilian_disc.toml", {"loading": {"lateral": "free", "jaw_arc_deg": 30.0}}),
 }
 
 
