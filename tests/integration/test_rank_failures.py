@@ -1,0 +1,60 @@
+"""A failure on rank 0 reaches every rank: no rank is left waiting for a broadcast that never comes.
+
+The study's report, the envelope's fit and the calibration's bookkeeping run on rank 0 after the
+cases; they go through ``collective``, which raises rank 0's error on every rank. Before it, a
+report that raised on rank 0 left rank 1 in a broadcast until ``make test``'s fixture timed out
+(600 s).
+"""
+
+import shutil
+import subprocess
+import sys
+import textwrap
+
+from ..conftest import INPUTS, bin_path
+
+
+def _mpirun(script: str, timeout: float = 180) -> subprocess.CompletedProcess:
+    # a hang fails the test through the timeout instead of holding the suite
+    return subprocess.run([bin_path("mpirun"), "-np", "2", sys.executable, "-c", textwrap.dedent(script)],
+                          capture_output=True, text=True, timeout=timeout)
+
+
+def test_collective_raises_rank_zeros_error_on_every_rank():
+    proc = _mpirun("""
+        from eild_lmp.errors import EildError
+        from eild_lmp.lammps.runtime import collective, comm
+
+        c = comm()
+        try:
+            collective(lambda: 1 / 0, c)
+        except ZeroDivisionError:
+            print(f"rank {c.Get_rank()}: ZeroDivisionError", flush=True)
+        except EildError as err:
+            print(f"rank {c.Get_rank()}: EildError {err}", flush=True)
+        print(f"rank {c.Get_rank()}: value", collective(lambda: 41 + 1, c), flush=True)
+    """)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "rank 0: ZeroDivisionError" in proc.stdout
+    assert "rank 1: EildError rank 0 failed: ZeroDivisionError: division by zero" in proc.stdout
+    assert "rank 0: value 42" in proc.stdout and "rank 1: value 42" in proc.stdout
+
+
+def test_a_study_whose_report_fails_on_rank_zero_ends_on_both_ranks(quick_study, tmp_path):
+    done, _ = quick_study
+    study = tmp_path / "quick"
+    shutil.copytree(done, study)   # every case completed: the run goes straight to the report
+    proc = _mpirun(f"""
+        import sys
+        import eild_lmp.study.report as report
+        from eild_lmp import cli
+
+        def broken(out):
+            raise RuntimeError("report broke")
+
+        report.write_report = broken
+        sys.exit(cli.main(["study", {str(INPUTS / "paper_study.toml")!r}, "--out", {str(study)!r},
+                           "--scale", "0.25", "--replicates", "2", "--no-progress"]))
+    """)
+    assert proc.returncode != 0
+    assert "report broke" in proc.stdout + proc.stderr
