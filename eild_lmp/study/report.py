@@ -102,10 +102,7 @@ def _case_rows(st: StudyResults) -> list[list[str]]:
         s = r.summary
         v = Validity.of(s)
         valid = "valid" if v and v.valid else RED.format("INVALID") + ": " + ("; ".join(v.reasons) if v else "-")
-
-        def share(key, v=v):
-            return v.shares.get(key) if v else None
-
+        shares = v.shares if v else {}
         z = s.get("elastic_zone")
         rows.append([
             key, valid, _fmt(s["peak_load_N"], "{:.0f}"), _fmt(s["deflection_at_peak_mm"], "{:.3f}"),
@@ -113,8 +110,8 @@ def _case_rows(st: StudyResults) -> list[list[str]]:
             + (f" (+{z['n_would_break']} held)" if z else ""),
             str(len(r.events)) if r.events is not None else "-",
             _fmt(metrics.ipz_width_mm(r), "{:.1f}"),
-            f"{_fmt(share('midspan_break_fraction'), '{:.2f}')} / {_fmt(share('support_reaction_min_share'), '{:.2f}')}"
-            f" / {_fmt(share('loader_zone_break_fraction'), '{:.2f}')}",
+            f"{_fmt(shares.get('midspan_break_fraction'), '{:.2f}')} / {_fmt(shares.get('support_reaction_min_share'), '{:.2f}')}"
+            f" / {_fmt(shares.get('loader_zone_break_fraction'), '{:.2f}')}",
             _fmt(s.get("wall_s"), "{:.0f}"),
         ])
     return rows
