@@ -17,14 +17,31 @@
    order of a list depends on the bins the atoms sit in when it is built.
    With `rebuild K` the lists are also built at every multiple of K steps, so
    a run that starts at such a step (eild-lmp checkpoints only there) builds
-   the lists the unsplit run built at that step, from the same positions. */
+   the lists the unsplit run built at that step, from the same positions.
+
+   The set-up's force evaluation also rewrites the history of a sliding
+   granular contact: pair granular caps a contact's tangential (and rolling,
+   twisting) history to the friction limit with the velocities it is given,
+   outside its history-update guard, and the set-up's full-step velocities are
+   not the half-step ones the step used. So the fix also puts the contact
+   histories back: the neighbour history fix still holds, per atom, the
+   values it stored at the end of the last run (or read from the restart
+   file), and its post_neighbor() copies them into the list again. That copy
+   keeps a pair's values only if the list marked the pair as touching when it
+   was built, and the first copy of the set-up has cleared those marks; the
+   pair style's beyond_contact flag makes it keep every stored pair instead,
+   which is the same set here: the stored pairs touched at the last step, at
+   the positions the set-up's list was built from. */
 
 #include "fix_carry.h"
 #include "per_atom_state.h"
 
 #include "atom.h"
 #include "error.h"
+#include "force.h"
 #include "memory.h"
+#include "modify.h"
+#include "pair.h"
 #include "update.h"
 #include "utils.h"
 
@@ -76,8 +93,10 @@ void FixCarry::init()
 void FixCarry::setup(int /*vflag*/)
 {
   double **f = atom->f, **torque = atom->torque;
+  bool carried = false;
   for (int i = 0; i < atom->nlocal; i++) {
     if (state[i][VALID] == 0.0) continue;
+    carried = true;
     f[i][0] = state[i][FX];
     f[i][1] = state[i][FY];
     f[i][2] = state[i][FZ];
@@ -85,6 +104,18 @@ void FixCarry::setup(int /*vflag*/)
     torque[i][1] = state[i][TY];
     torque[i][2] = state[i][TZ];
   }
+  if (carried) restore_contact_histories();
+}
+
+void FixCarry::restore_contact_histories()
+{
+  Fix *history = modify->get_fix_by_id("NEIGH_HISTORY_GRANULAR");
+  Pair *pair = force->pair_match("granular", 1);
+  if (history == nullptr || pair == nullptr) return;
+  const int beyond = pair->beyond_contact;
+  pair->beyond_contact = 1;
+  history->post_neighbor();
+  pair->beyond_contact = beyond;
 }
 
 void FixCarry::end_of_step()

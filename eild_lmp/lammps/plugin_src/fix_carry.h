@@ -31,6 +31,7 @@ class FixCarry : public Fix {
   double **state;
   bigint rebuild;    // force a neighbour list build at every multiple of this step count (0: never)
   void schedule();
+  void restore_contact_histories();
 };
 
 }    // namespace LAMMPS_NS
