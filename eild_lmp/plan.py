@@ -240,8 +240,9 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
     # its rounding sets the step count of every existing scene)
     motion = test.loader_motion(load)
     ramp = float(motion["ramp_periods"] * test.period(geom, young, rho))
-    max_steps = int(math.ceil((max_defl / load.piston_velocity_m_s + 0.5 * ramp) / dt)) if ramp else int(
-        math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
+    speed = load.piston_speed(scene.specimen)
+    max_steps = int(math.ceil((max_defl / speed + 0.5 * ramp) / dt)) if ramp else int(
+        math.ceil(max_defl / (speed * dt)))
     approach = float(test.approach_time(geom))
     if approach:
         max_steps += int(math.ceil(approach / dt))
@@ -286,7 +287,7 @@ def make_plan(scene: Scene, specimen: Specimen) -> RunPlan:
         geometry=geom,
         box_lo=tuple(float(v) for v in box_lo),
         box_hi=tuple(float(v) for v in box_hi),
-        piston_velocity=float(load.piston_velocity_m_s),
+        piston_velocity=float(speed),
         record_every=int(sol.record_every),
         smooth_records=smooth_records,
         smoothing_window=float(window),

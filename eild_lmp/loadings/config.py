@@ -64,6 +64,21 @@ class LoadingBase(Section):
     )
     stop: StopConfig = StopConfig()
 
+    def piston_speed(self, specimen) -> float:
+        """The speed the moving side is driven at [m/s].
+
+        Parameters
+        ----------
+        specimen
+            The scene's ``[specimen]`` (its nominal dimensions).
+
+        Returns
+        -------
+        float
+            ``piston_velocity_m_s``; a test whose speed depends on the specimen derives it here.
+        """
+        return float(self.piston_velocity_m_s)
+
 
 #: the lateral condition of the ucs caps and the brazilian jaws (``[loading] lateral``)
 Lateral = Annotated[Literal["fixed", "free"], Field(

@@ -16,13 +16,14 @@ Results (as the Yade reference's analyze_3pb.py, unless stated):
 
 from __future__ import annotations
 
-from typing import Annotated, ClassVar, Literal, Union
+from typing import Annotated, ClassVar, Literal, Optional, Union
 
 import numpy as np
 import pandas as pd
 from pydantic import Field, PositiveFloat, model_validator
 
 from eild_lmp.config import Auto, Section
+from eild_lmp.errors import InputError
 from eild_lmp.loadings.config import LoadingBase
 
 from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter as _formatter
@@ -131,7 +132,43 @@ class ThreePointBendingLoading(LoadingBase):
         "flexural periods of the beam (eild_lmp.loadings.beam_geometry.flexural_period), then stays; 0 = full speed from "
         "step 0 (Yade's), which strikes the beam and sets it rocking",
     )
+    rate_reference_mm: Optional[tuple[PositiveFloat, PositiveFloat]] = Field(
+        None,
+        description="[length, height] of the beam on which the piston moves at piston_velocity_m_s [mm]; any other "
+        "beam is loaded at the same outer-fibre strain rate 6 H v / S^2 (the speed scaled with S^2 / H, S the span of "
+        "the nominal dimensions), as a lab tests a scaled specimen at the same strain rate: the spheres keep their "
+        "size, so at one piston speed a smaller beam is loaded faster relative to them and is less quasi-static "
+        "(docs/study.md, 'The loading rate'); unset: piston_velocity_m_s on every beam",
+    )
     validity: ValidityConfig = ValidityConfig()
+
+    def nominal_span_mm(self, length_mm: float, height_mm: float) -> float:
+        """The span of a beam of these nominal dimensions [mm] (the loader radius ``auto`` = height / 15)."""
+        radius = height_mm / 15.0 if self.loader_radius_mm == "auto" else float(self.loader_radius_mm)
+        return length_mm - 2.0 * self.support_inset_radii * radius
+
+    @model_validator(mode="after")
+    def _reference_has_a_span(self):
+        if self.rate_reference_mm is not None and self.nominal_span_mm(*self.rate_reference_mm) <= 0:
+            raise ValueError(f"rate_reference_mm = {list(self.rate_reference_mm)} leaves no span between the supports "
+                             f"(support_inset_radii = {self.support_inset_radii:g} loader radii from each end)")
+        return self
+
+    def piston_speed(self, specimen) -> float:
+        """``piston_velocity_m_s``, or with ``rate_reference_mm`` the speed of the reference's strain rate [m/s].
+
+        The outer-fibre strain rate of three-point bending is 6 H v / S^2, so the speed that keeps it is
+        v0 (S^2 / H) / (S0^2 / H0). On the reference beam itself the ratio is exactly 1 and the speed is
+        ``piston_velocity_m_s`` to the bit.
+        """
+        v = float(self.piston_velocity_m_s)
+        if self.rate_reference_mm is None:
+            return v
+        length0, height0 = self.rate_reference_mm
+        s, s0 = self.nominal_span_mm(specimen.length_mm, specimen.height_mm), self.nominal_span_mm(length0, height0)
+        if s <= 0:
+            raise InputError(f"[specimen] length_mm = {specimen.length_mm:g} leaves no span between the supports")
+        return v * ((s * s / specimen.height_mm) / (s0 * s0 / height0))
 
     @model_validator(mode="after")
     def _engagement_needs_polygons(self) -> "ThreePointBendingLoading":

@@ -140,7 +140,7 @@ def estimate_resources(scene: Scene, n_ranks: int = 1) -> ResourceEstimate:
             mat.density_kg_m3 / (mat.young_GPa * 1e9))
     stop = load.stop
     max_defl = sp.height_mm * 1e-3 / 40.0 if stop.max_deflection_mm == "auto" else stop.max_deflection_mm * 1e-3
-    max_steps = int(math.ceil(max_defl / (load.piston_velocity_m_s * dt)))
+    max_steps = int(math.ceil(max_defl / (load.piston_speed(sp) * dt)))
     if sol.max_steps is not None:
         max_steps = min(max_steps, sol.max_steps)
     per_step = n * US_PER_PARTICLE_STEP * 1e-6 / n_ranks

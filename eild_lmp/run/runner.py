@@ -593,6 +593,7 @@ def _finish(scene, specimen, plan, rd, breaks, modes, info, status, failure, lam
         "n_bonds": specimen.n_bonds,
         "dt_s": plan.dt,
         "dt_critical_s": plan.dt_critical,
+        "piston_velocity_m_s": plan.piston_velocity,
         "steps": info.get("steps"),
         "stopped_by": info.get("stopped_by"),
         "wall_loading_s": info.get("wall_loading_s"),
