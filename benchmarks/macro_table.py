@@ -14,6 +14,7 @@ import math
 import sys
 
 import numpy as np
+from eild_lmp.loadings.validity import Validity
 
 ROWS = [("ucs", "young_modulus_GPa", "E (UCS, tangent) GPa"), ("ucs", "poisson_ratio", "Poisson's ratio"),
         ("ucs", "ucs_MPa", "UCS MPa"), ("ucs", "sigma_ci_MPa", "sigma_ci MPa"), ("ucs", "sigma_cd_MPa", "sigma_cd MPa"),
@@ -34,7 +35,7 @@ def main(dirs: list[str]) -> int:
     def values(test, key, shape, valid=True):
         out = []
         for (_, s), r in by_test.get(test, {}).items():
-            if s != shape or (valid and not (r.summary.get("validity") or {}).get("valid", True)):
+            if s != shape or (valid and not Validity.holds(r.summary)):
                 continue
             v = r.summary.get(key)
             if isinstance(v, (int, float)) and math.isfinite(v):
@@ -44,7 +45,7 @@ def main(dirs: list[str]) -> int:
     print("| macro-property | " + " | ".join(f"shape {s}" for s in shapes) + " |")
     print("|---|" + "---|" * len(shapes))
     for test in by_test:
-        n = [f"{sum((r.summary.get('validity') or {}).get('valid', True) for (_, s), r in by_test[test].items() if s == sh)}"
+        n = [f"{sum(Validity.holds(r.summary) for (_, s), r in by_test[test].items() if s == sh)}"
              f" of {sum(1 for (_, s) in by_test[test] if s == sh)}" for sh in shapes]
         print(f"| valid {test.replace('_', ' ')} cases | " + " | ".join(n) + " |")
     means = {}

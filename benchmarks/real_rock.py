@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 import tomli_w
+from eild_lmp.loadings.validity import Validity
 
 ROOT = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
@@ -154,7 +155,7 @@ def main() -> int:
         own = [json.loads(p.read_text()).get(key) for c in best["cases"] if c.startswith(f"{test}_")
                for p in [cal / "cases" / c / "summary.json"] if p.is_file()]
         rows = [c.summary for c in by_test[test]
-                if test == "brazilian" or (c.summary.get("validity") or {}).get("valid", True)]
+                if test == "brazilian" or Validity.holds(c.summary)]
         cell_best = stat(own)
         print(f"| {label} | {'-' if lv is None else f'{lv:g} ({kind})'} | {cell_best} | "
               f"{stat([r.get(key) for r in rows])} |")
@@ -168,7 +169,7 @@ def main() -> int:
           f"{args.bending_replicates} packings (the same for both materials); mean +- sd over valid cases")
     print("| | Table 1 | calibrated |")
     print("|---|---|---|")
-    valid = {k: [c for c in v if (c.summary.get("validity") or {}).get("valid")] for k, v in bend.items()}
+    valid = {k: [c for c in v if Validity.holds(c.summary)] for k, v in bend.items()}
     print(f"| valid cases | {len(valid['table1'])} of {len(bend['table1'])} | "
           f"{len(valid['calibrated'])} of {len(bend['calibrated'])} |")
     print("| peak load N, every case (valid or not) | "

@@ -19,6 +19,7 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pandas as pd
+from eild_lmp.loadings.validity import Validity
 
 from _common import table
 
@@ -71,7 +72,7 @@ def main() -> None:
         plan = s["plan"]
         row = {"run": str(rd), "stop": int(s["steps"]) - int(plan["post_steps"]),
                "own": replay(load, plan, int(plan["min_breaks"])), "peak": s["peak_load_N"],
-               "valid": s.get("validity", {}).get("valid")}
+               "valid": Validity.holds(s)}
         for m in settings:
             r = replay(load, plan, m)
             row[f"m{m}"] = "past the data" if r is None else r
