@@ -128,7 +128,7 @@ class ThreePointBendingLoading(LoadingBase):
     )
     piston_ramp_periods: Annotated[float, Field(ge=0, le=100)] = Field(
         0.0,
-        description="the piston's speed rises linearly from 0 to piston_velocity_m_s over this many first "
+        description="the piston's speed rises linearly from 0 to its speed (piston_velocity_m_s, or the rate_reference_mm one) over this many first "
         "flexural periods of the beam (eild_lmp.loadings.beam_geometry.flexural_period), then stays; 0 = full speed from "
         "step 0 (Yade's), which strikes the beam and sets it rocking",
     )
