@@ -201,6 +201,18 @@ def _touching_z_polygon(px, pz, pr, x_axis, radius, segments, above: bool, pad: 
     return hi if above else lo
 
 
+def loader_radius_and_inset(height: float, loader_radius: float | None, support_inset_radii: float,
+                            shape: str = "cylinder", cap_width: float = 0.0) -> tuple[float, float]:
+    """The loaders' radius and the support axes' distance from the beam's ends (any one length unit).
+
+    ``loader_radius`` None gives height / 15; with ``shape = "caps"`` the supports lie at least half a
+    cap width in, so that a support's cap lies on the beam.
+    """
+    rc = height / 15.0 if loader_radius is None else float(loader_radius)
+    inset = max(support_inset_radii * rc, 0.5 * cap_width) if shape == "caps" else support_inset_radii * rc
+    return rc, inset
+
+
 def three_point_bending(
     positions: np.ndarray,
     contact_radii: np.ndarray,
@@ -239,9 +251,8 @@ def three_point_bending(
     lo = (positions - r_box[:, None]).min(axis=0)
     hi = (positions + r_box[:, None]).max(axis=0)
     length, depth, height = hi - lo
-    rc = height / 15.0 if loader_radius is None else float(loader_radius)
+    rc, inset = loader_radius_and_inset(height, loader_radius, support_inset_radii, shape, cap_width)
     pad = pad_radii * rc
-    inset = max(support_inset_radii * rc, 0.5 * cap_width) if shape == "caps" else support_inset_radii * rc
     x1 = lo[0] + inset
     x2 = hi[0] - inset
     xm = 0.5 * (lo[0] + hi[0])

@@ -28,7 +28,7 @@ from eild_lmp.loadings.config import LoadingBase
 
 from eild_lmp.loadings.base import PEAK_KEYS, LoadingTest, id_group, peak_summary, repr_float as _g, value_formatter as _formatter
 from eild_lmp.loadings.flexural_validity import ValidityCriteria, flexural_validity
-from eild_lmp.loadings.beam_geometry import BeamGeometry as Geometry, flexural_period, three_point_bending
+from eild_lmp.loadings.beam_geometry import BeamGeometry as Geometry, flexural_period, loader_radius_and_inset, three_point_bending
 
 
 #: below this beam height in largest sphere diameters no set-up tried gave valid tests reliably
@@ -142,14 +142,17 @@ class ThreePointBendingLoading(LoadingBase):
     )
     validity: ValidityConfig = ValidityConfig()
 
-    def nominal_span_mm(self, length_mm: float, height_mm: float) -> float:
-        """The span of a beam of these nominal dimensions [mm] (the loader radius ``auto`` = height / 15)."""
-        radius = height_mm / 15.0 if self.loader_radius_mm == "auto" else float(self.loader_radius_mm)
-        return length_mm - 2.0 * self.support_inset_radii * radius
+    def nominal_span_mm(self, length_mm: float, height_mm: float, radius_max_mm: float) -> float:
+        """The span of a beam of these nominal dimensions [mm], its loaders placed as on a built specimen."""
+        caps = self.bearings == "caps"
+        _, inset = loader_radius_and_inset(height_mm, None if self.loader_radius_mm == "auto" else self.loader_radius_mm,
+                                           self.support_inset_radii, "caps" if caps else self.loader_shape,
+                                           self.cap_width_diameters * 2.0 * radius_max_mm if caps else 0.0)
+        return length_mm - 2.0 * inset
 
     @model_validator(mode="after")
     def _reference_has_a_span(self):
-        if self.rate_reference_mm is not None and self.nominal_span_mm(*self.rate_reference_mm) <= 0:
+        if self.rate_reference_mm is not None and self.nominal_span_mm(*self.rate_reference_mm, 0.0) <= 0:
             raise ValueError(f"rate_reference_mm = {list(self.rate_reference_mm)} leaves no span between the supports "
                              f"(support_inset_radii = {self.support_inset_radii:g} loader radii from each end)")
         return self
@@ -165,7 +168,8 @@ class ThreePointBendingLoading(LoadingBase):
         if self.rate_reference_mm is None:
             return v
         length0, height0 = self.rate_reference_mm
-        s, s0 = self.nominal_span_mm(specimen.length_mm, specimen.height_mm), self.nominal_span_mm(length0, height0)
+        r = specimen.radius_max_mm
+        s, s0 = self.nominal_span_mm(specimen.length_mm, specimen.height_mm, r), self.nominal_span_mm(length0, height0, r)
         if s <= 0:
             raise InputError(f"[specimen] length_mm = {specimen.length_mm:g} leaves no span between the supports")
         return v * ((s * s / specimen.height_mm) / (s0 * s0 / height0))

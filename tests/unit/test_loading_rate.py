@@ -22,7 +22,7 @@ def _paper(scale=1.0, **loading):
 def _strain_rate(scene):
     """The outer-fibre strain rate 6 H v / S^2 of the nominal beam [1/s]."""
     sp, load = scene.specimen, scene.loading
-    span = load.nominal_span_mm(sp.length_mm, sp.height_mm) * 1e-3
+    span = load.nominal_span_mm(sp.length_mm, sp.height_mm, sp.radius_max_mm) * 1e-3
     return 6.0 * sp.height_mm * 1e-3 * load.piston_speed(sp) / span**2
 
 
