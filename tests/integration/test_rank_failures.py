@@ -20,24 +20,27 @@ def _mpirun(script: str, timeout: float = 180) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=timeout)
 
 
-def test_collective_raises_rank_zeros_error_on_every_rank():
-    proc = _mpirun("""
+def test_collective_raises_rank_zeros_error_on_every_rank(tmp_path):
+    # each rank writes its own file: the ranks' prints share mpirun's stdout, where two ranks' lines can
+    # interleave within a line
+    proc = _mpirun(f"""
         from eild_lmp.errors import EildError
         from eild_lmp.lammps.runtime import collective, comm
 
         c = comm()
-        try:
-            collective(lambda: 1 / 0, c)
-        except ZeroDivisionError:
-            print(f"rank {c.Get_rank()}: ZeroDivisionError", flush=True)
-        except EildError as err:
-            print(f"rank {c.Get_rank()}: EildError {err}", flush=True)
-        print(f"rank {c.Get_rank()}: value", collective(lambda: 41 + 1, c), flush=True)
+        with open(f"{tmp_path}/rank{{c.Get_rank()}}.txt", "w") as out:
+            try:
+                collective(lambda: 1 / 0, c)
+            except ZeroDivisionError:
+                out.write("ZeroDivisionError\\n")
+            except EildError as err:
+                out.write(f"EildError {{err}}\\n")
+            out.write(f"value {{collective(lambda: 41 + 1, c)}}\\n")
     """)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert "rank 0: ZeroDivisionError" in proc.stdout
-    assert "rank 1: EildError rank 0 failed: ZeroDivisionError: division by zero" in proc.stdout
-    assert "rank 0: value 42" in proc.stdout and "rank 1: value 42" in proc.stdout
+    rank0, rank1 = ((tmp_path / f"rank{r}.txt").read_text().splitlines() for r in (0, 1))
+    assert rank0 == ["ZeroDivisionError", "value 42"]
+    assert rank1 == ["EildError rank 0 failed: ZeroDivisionError: division by zero", "value 42"]
 
 
 def test_a_study_whose_report_fails_on_rank_zero_ends_on_both_ranks(quick_study, tmp_path):
