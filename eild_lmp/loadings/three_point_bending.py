@@ -142,12 +142,18 @@ class ThreePointBendingLoading(LoadingBase):
     )
     validity: ValidityConfig = ValidityConfig()
 
+    def loader_placement(self, radius_max: float, unit: float = 1.0) -> dict:
+        """The keyword arguments that place the loaders: ``loader_radius`` (None: height / 15), ``shape`` and
+        ``cap_width``, in the length unit of ``radius_max`` (``unit``: that unit in mm)."""
+        return {"loader_radius": None if self.loader_radius_mm == "auto" else self.loader_radius_mm * unit,
+                "shape": "caps" if self.bearings == "caps" else self.loader_shape,
+                "cap_width": self.cap_width_diameters * 2.0 * radius_max}
+
     def nominal_span_mm(self, length_mm: float, height_mm: float, radius_max_mm: float) -> float:
         """The span of a beam of these nominal dimensions [mm], its loaders placed as on a built specimen."""
-        caps = self.bearings == "caps"
-        _, inset = loader_radius_and_inset(height_mm, None if self.loader_radius_mm == "auto" else self.loader_radius_mm,
-                                           self.support_inset_radii, "caps" if caps else self.loader_shape,
-                                           self.cap_width_diameters * 2.0 * radius_max_mm if caps else 0.0)
+        p = self.loader_placement(radius_max_mm)
+        _, inset = loader_radius_and_inset(height_mm, p["loader_radius"], self.support_inset_radii, p["shape"],
+                                           p["cap_width"])
         return length_mm - 2.0 * inset
 
     @model_validator(mode="after")
@@ -219,16 +225,12 @@ class ThreePointBending(LoadingTest):
 
     def geometry(self, scene, specimen) -> Geometry:
         load = scene.loading
-        loader_r = None if load.loader_radius_mm == "auto" else load.loader_radius_mm * 1e-3
-        caps = load.bearings == "caps"
-        g = three_point_bending(specimen.packing.positions, specimen.contact_radii, loader_r,
-                                load.support_inset_radii, radii=specimen.packing.radii,
-                                shape="caps" if caps else load.loader_shape, segments=load.loader_segments,
-                                pad_radii=load.bearing_pad_radii,
-                                cap_width=load.cap_width_diameters * 2.0 * float(specimen.packing.radii.max()))
-        if caps and not all(len(m) for m in g.cap_members(specimen.packing.positions, specimen.packing.radii)):
-            from eild_lmp.errors import InputError
-
+        g = three_point_bending(specimen.packing.positions, specimen.contact_radii,
+                                support_inset_radii=load.support_inset_radii, radii=specimen.packing.radii,
+                                segments=load.loader_segments, pad_radii=load.bearing_pad_radii,
+                                **load.loader_placement(float(specimen.packing.radii.max()), unit=1e-3))
+        if load.bearings == "caps" and not all(len(m) for m in g.cap_members(specimen.packing.positions,
+                                                                             specimen.packing.radii)):
             raise InputError(f"[loading] cap_width_diameters = {load.cap_width_diameters:g} holds no sphere under a "
                              "loader: make it wider")
         return g
