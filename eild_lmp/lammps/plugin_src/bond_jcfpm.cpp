@@ -33,8 +33,8 @@
 
    How a step runs (the same results, bit for bit, as the plain loop of earlier
    versions, checked on the shipped scenes): after each neighbour-list build the
-   bond list becomes one 64-byte record per bond (tag order resolved, state
-   offset, coefficients). A step takes the bonds in blocks of Lanes::N: gathers
+   bond list becomes one 48-byte record per bond (tag order resolved and
+   coefficients; the state is a 72-byte entry of a compact array). A step takes the bonds in blocks of Lanes::N: gathers
    their atoms' positions, velocities and spins and their state into arrays,
    computes the law's branch-free arithmetic over the block (law_lanes: several
    bonds per vector instruction, an AVX2 clone where the CPU has it), then goes
@@ -199,14 +199,12 @@ void BondJCFpm::build_records()
     r.i2 = bondlist[n][1];
     if (tag[r.i2] < tag[r.i1]) std::swap(r.i1, r.i2);
     const int t = bondlist[n][2];
-    r.soff = (bigint) n * S::NSTATE;
     r.kn = kn[t];
     r.ks = ks[t];
     r.fsmax = fsmax[t];
     r.tanphi = tanphi[t];
-    r.dnmax = dnmax[t];
-    r.type = t;
-    r.tensile = fnmax[t] > 0.0;
+    // -D > inf never holds: the same outcome as testing Fn_max > 0 first
+    r.dnmax = fnmax[t] > 0.0 ? dnmax[t] : INFINITY;
   }
   records_map_version = state->map_version;
   records_coeff_version = coeff_version;
@@ -363,7 +361,7 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
   for (int k = 0; k < m; k++) {
     const Record &r = rec[k];
     const int j1 = 3 * r.i1, j2 = 3 * r.i2;
-    const double *st = a.state + r.soff;
+    const double *st = a.state + (size_t) (b0 + k) * S::NSTATE;
     double del[3] = {a.x[j2] - a.x[j1], a.x[j2 + 1] - a.x[j1 + 1], a.x[j2 + 2] - a.x[j1 + 2]};
     if (PERIODIC) domain->minimum_image(FLERR, del);
     L.dx[k] = del[0];
@@ -406,7 +404,7 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
   for (int k = 0; k < m; k++) {
     const Record &r = rec[k];
     const int i1 = r.i1, i2 = r.i2;
-    double *__restrict st = a.state + r.soff;
+    double *__restrict st = a.state + (size_t) (b0 + k) * S::NSTATE;
     const double nx = L.nx[k], ny = L.ny[k], nz = L.nz[k];
     const double D = L.D[k], Fn = L.Fn[k];
     if (L.status[k] == 0.0) {
@@ -423,7 +421,7 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
         st[S::FN] = 0.0;
         continue;
       }
-      if (r.tensile && -D > r.dnmax) {
+      if (-D > r.dnmax) {
         double cp[3];
         contact_point(i1, k, cp);
         // |Fs| before this step (the state still holds it; a first step has none)
@@ -472,7 +470,8 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
     st[S::FN] = -Fn;
     add_bond_force(a, i1, i2, g[0], g[1], g[2], c[0], c[1], c[2], L.a1[k], L.a2[k]);
     if (EVFLAG)
-      ev_tally_xyz(i1, i2, a.nlocal, 1, energy(r.type, st), -g[0], -g[1], -g[2], -L.dx[k], -L.dy[k], -L.dz[k]);
+      ev_tally_xyz(i1, i2, a.nlocal, 1, energy(neighbor->bondlist[b0 + k][2], st), -g[0], -g[1], -g[2], -L.dx[k],
+                   -L.dy[k], -L.dz[k]);
   }
 }
 
@@ -491,7 +490,7 @@ void BondJCFpm::reevaluate_bonds()
   for (int b = 0; b < nb; b++) {
     const Record &r = records[b];
     const int i1 = r.i1, i2 = r.i2;
-    const double *st = a.state + r.soff;
+    const double *st = a.state + (size_t) b * S::NSTATE;
     // a bond not seen yet takes its first step here: it is force-free at the distance of the
     // first force evaluation, the set-up of the first run
     if (st[S::STATUS] == 0.0) {
@@ -517,7 +516,7 @@ void BondJCFpm::reevaluate_bonds()
     cross3(n, ftot, nxf);
     add_bond_force(a, i1, i2, ftot[0], ftot[1], ftot[2], nxf[0], nxf[1], nxf[2], r1 - 0.5 * pen, r2 - 0.5 * pen);
     if (evflag)
-      ev_tally_xyz(i1, i2, a.nlocal, 1, energy(r.type, st), -ftot[0], -ftot[1], -ftot[2], -del[0], -del[1], -del[2]);
+      ev_tally_xyz(i1, i2, a.nlocal, 1, energy(neighbor->bondlist[b][2], st), -ftot[0], -ftot[1], -ftot[2], -del[0], -del[1], -del[2]);
   }
 }
 

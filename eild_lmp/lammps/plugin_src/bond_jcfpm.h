@@ -41,15 +41,13 @@ class BondJCFpm : public Bond {
   void make_fixes();
 
   // One bond of this rank's bond list as the kernel reads it: the tag order resolved (i1 is
-  // Yade's body 1, the lower tag), the offset of its state in the live array and its coefficients,
-  // so that a step reads one 64-byte record per bond. Rebuilt after every neighbour-list build
-  // and every bond_coeff.
+  // Yade's body 1, the lower tag) and its coefficients, so that a step reads one 48-byte record
+  // per bond (its state is entry n of the live array, its type bondlist[n][2]). Rebuilt after
+  // every neighbour-list build and every bond_coeff.
   struct Record {
     int i1, i2;
-    bigint soff;                                // offset of its state from state->base()
-    double kn, ks, fsmax, tanphi, dnmax;
-    int type;
-    int tensile;                                // Fn_max > 0: the bond can break in tension
+    double kn, ks, fsmax, tanphi;
+    double dnmax;    // Fn_max / kn, the tensile limit of -D; +inf for a bond that cannot break in tension
   };
   std::vector<Record> records;
   bigint records_map_version = -1;

@@ -90,8 +90,7 @@ void FixJCFpmState::map_bondlist()
   for (int n = 0; n < nb; n++)
     if (slot_atom[n] < atom->nlocal) row_live[(size_t) slot_atom[n] * maxbond + slot_index[n]] = n;
   live.resize((size_t) nb * NSTATE);
-  for (int n = 0; n < nb; n++)
-    memcpy(&live[(size_t) n * NSTATE], state[slot_atom[n]] + slot_index[n] * NSTATE, sizeof(double) * NSTATE);
+  for (int n = 0; n < nb; n++) row_to_live(state[slot_atom[n]] + slot_index[n] * NROW, &live[(size_t) n * NSTATE]);
   dirty = false;
   map_version++;
 }
@@ -100,11 +99,26 @@ void FixJCFpmState::sync()
 {
   if (!dirty) return;
   const int nb = (int) slot_atom.size();
-  for (int n = 0; n < nb; n++)
-    memcpy(state[slot_atom[n]] + slot_index[n] * NSTATE, &live[(size_t) n * NSTATE], sizeof(double) * NSTATE);
+  for (int n = 0; n < nb; n++) live_to_row(&live[(size_t) n * NSTATE], state[slot_atom[n]] + slot_index[n] * NROW);
   dirty = false;
 }
 
+// the row keeps the layout of earlier versions (see the header): FSX..D0, a spare, STATUS, FN, a spare
+void FixJCFpmState::row_to_live(const double *row, double *st)
+{
+  memcpy(st, row, sizeof(double) * (D0 + 1));
+  st[STATUS] = row[8];
+  st[FN] = row[9];
+}
+
+void FixJCFpmState::live_to_row(const double *st, double *row)
+{
+  memcpy(row, st, sizeof(double) * (D0 + 1));
+  row[8] = st[STATUS];
+  row[9] = st[FN];
+}
+
+// the bond's state in the layout of slot(): a read-only view, valid until the next call
 double *FixJCFpmState::find(int i, tagint partner)
 {
   int m = 0;
@@ -118,36 +132,37 @@ double *FixJCFpmState::find(int i, tagint partner)
     if (n >= 0) return slot(n);
   }
   sync();
-  return state[i] + m * NSTATE;
+  row_to_live(state[i] + m * NROW, probe);
+  return probe;
 }
 
 void FixJCFpmState::grow_arrays(int nmax)
 {
-  memory->grow(state, nmax, maxbond * NSTATE, "jcfpm:state");
+  memory->grow(state, nmax, maxbond * NROW, "jcfpm:state");
 }
 
 void FixJCFpmState::copy_arrays(int i, int j, int /*delflag*/)
 {
   sync();
-  memcpy(state[j], state[i], sizeof(double) * maxbond * NSTATE);
+  memcpy(state[j], state[i], sizeof(double) * maxbond * NROW);
 }
 
 void FixJCFpmState::set_arrays(int i)
 {
-  for (int k = 0; k < maxbond * NSTATE; k++) state[i][k] = 0.0;
+  for (int k = 0; k < maxbond * NROW; k++) state[i][k] = 0.0;
 }
 
 int FixJCFpmState::pack_exchange(int i, double *buf)
 {
   sync();
-  int n = maxbond * NSTATE;
+  int n = maxbond * NROW;
   memcpy(buf, state[i], sizeof(double) * n);
   return n;
 }
 
 int FixJCFpmState::unpack_exchange(int nlocal, double *buf)
 {
-  int n = maxbond * NSTATE;
+  int n = maxbond * NROW;
   memcpy(state[nlocal], buf, sizeof(double) * n);
   return n;
 }
@@ -155,7 +170,7 @@ int FixJCFpmState::unpack_exchange(int nlocal, double *buf)
 int FixJCFpmState::pack_restart(int i, double *buf)
 {
   sync();
-  int n = maxbond * NSTATE;
+  int n = maxbond * NROW;
   buf[0] = n + 1;
   memcpy(buf + 1, state[i], sizeof(double) * n);
   return n + 1;
@@ -167,22 +182,22 @@ void FixJCFpmState::unpack_restart(int nlocal, int nth)
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   int n = static_cast<int>(extra[nlocal][m]) - 1;
-  if (n != maxbond * NSTATE) error->one(FLERR, "bond_style jcfpm: restart state has another layout");
+  if (n != maxbond * NROW) error->one(FLERR, "bond_style jcfpm: restart state has another layout");
   memcpy(state[nlocal], &extra[nlocal][m + 1], sizeof(double) * n);
 }
 
 int FixJCFpmState::size_restart(int /*nlocal*/)
 {
-  return maxbond * NSTATE + 1;
+  return maxbond * NROW + 1;
 }
 
 int FixJCFpmState::maxsize_restart()
 {
-  return maxbond * NSTATE + 1;
+  return maxbond * NROW + 1;
 }
 
 double FixJCFpmState::memory_usage()
 {
-  return (double) atom->nmax * maxbond * NSTATE * sizeof(double) +
+  return (double) atom->nmax * maxbond * NROW * sizeof(double) +
       (double) (slot_atom.capacity() + slot_index.capacity() + row_live.capacity()) * sizeof(int) + (double) live.capacity() * sizeof(double);
 }

@@ -11,11 +11,15 @@ namespace LAMMPS_NS {
 
 class FixJCFpmState : public Fix {
  public:
-  // doubles kept per bond slot. The bond's |Fs| and strain energy follow from FN and the shear
-  // vector (BondJCFpm::shear_force, energy) and are computed when asked for, not at every step;
-  // their two slots stay in the layout so that checkpoints of earlier versions still load.
-  enum { FSX, FSY, FSZ, NX, NY, NZ, D0, UNUSED7, STATUS, FN, UNUSED10, NSTATE };
+  // the doubles of one bond's state as the bond style reads and writes them (slot(), find()).
+  // The bond's |Fs| and strain energy follow from FN and the shear vector (BondJCFpm::shear_force,
+  // energy) and are computed when asked for, not at every step.
+  enum { FSX, FSY, FSZ, NX, NY, NZ, D0, STATUS, FN, NSTATE };
   // STATUS: 0 = not yet seen, 1 = cohesive, 2 = broken (a frictional contact in compression)
+  // The per-atom rows (what migrates and goes into restarts) keep the layout of earlier
+  // versions, with two slots that once held |Fs| and the energy, so that their checkpoints still
+  // load: FSX..D0 at 0..6, STATUS at 8, FN at 9, NROW doubles per bond.
+  enum { NROW = 11 };
 
   FixJCFpmState(class LAMMPS *, int, char **);
   ~FixJCFpmState() override;
@@ -42,17 +46,20 @@ class FixJCFpmState : public Fix {
   double *base() { return live.data(); }
   void touch() { dirty = true; }    // the bond style wrote the live state
   bigint map_version = 0;           // incremented whenever the bondlist -> slot map is rebuilt
-  double *find(int i, tagint partner);    // state of atom i's bond to partner, or nullptr
+  double *find(int i, tagint partner);    // state of atom i's bond to partner (read only), or nullptr
   int maxbond;                            // slots per atom
 
  private:
-  double **state;    // [nmax][maxbond*NSTATE]: what migrates with the atoms and goes into restarts
+  double **state;    // [nmax][maxbond*NROW]: what migrates with the atoms and goes into restarts
   std::vector<int> slot_atom, slot_index;    // bondlist entry -> owning atom, bond slot
   std::vector<double> live;                  // [nbondlist][NSTATE], bond-list order
   std::vector<int> row_live;                 // [nlocal][maxbond] at the build: row -> bondlist entry, or -1
   bool dirty = false;                        // live holds newer values than the rows
+  double probe[NSTATE];                      // find()'s copy of a bond read from its row
   void map_bondlist();
   void sync();
+  static void row_to_live(const double *row, double *st);
+  static void live_to_row(const double *st, double *row);
 };
 
 }    // namespace LAMMPS_NS
