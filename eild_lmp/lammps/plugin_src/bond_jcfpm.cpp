@@ -193,18 +193,19 @@ void BondJCFpm::build_records()
   const int nb = neighbor->nbondlist;
   tagint *tag = atom->tag;
   records.resize(nb);
+  for (auto *c : {&c_kn, &c_ks, &c_fsmax, &c_tanphi, &c_dnmax}) c->resize(nb);
   for (int n = 0; n < nb; n++) {
     Record &r = records[n];
     r.i1 = bondlist[n][0];
     r.i2 = bondlist[n][1];
     if (tag[r.i2] < tag[r.i1]) std::swap(r.i1, r.i2);
     const int t = bondlist[n][2];
-    r.kn = kn[t];
-    r.ks = ks[t];
-    r.fsmax = fsmax[t];
-    r.tanphi = tanphi[t];
+    c_kn[n] = kn[t];
+    c_ks[n] = ks[t];
+    c_fsmax[n] = fsmax[t];
+    c_tanphi[n] = tanphi[t];
     // -D > inf never holds: the same outcome as testing Fn_max > 0 first
-    r.dnmax = fnmax[t] > 0.0 ? dnmax[t] : INFINITY;
+    c_dnmax[n] = fnmax[t] > 0.0 ? dnmax[t] : INFINITY;
   }
   records_map_version = state->map_version;
   records_coeff_version = coeff_version;
@@ -281,18 +282,30 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_bonds()
 // at a time (the plain loop of earlier versions), in the same order, and IEEE arithmetic is the
 // same in a vector lane as in a scalar register (no fused multiply-add: the avx2 clone is built
 // without the fma target, and the plugin without -ffast-math), so the results are bit for bit
-// those of the plain loop.
-__attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFpm::Lanes &L, int m, double dt)
+// those of the plain loop. The bonds' state is read and written in place (s: the compact arrays
+// from the block's first bond), written as a bond that neither breaks nor slides leaves it; the
+// bonds that do (exc) are finished bond by bond by the caller.
+__attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFpm::Lanes &L, int m, double dt,
+                                                                        double *const *s, const double *kn_,
+                                                                        const double *ks_, const double *fsmax_,
+                                                                        const double *tanphi_, const double *dnmax_)
 {
+  using S = FixJCFpmState;
+  double *__restrict sfx = s[S::FSX], *__restrict sfy = s[S::FSY], *__restrict sfz = s[S::FSZ];
+  double *__restrict snx = s[S::NX], *__restrict sny = s[S::NY], *__restrict snz = s[S::NZ];
+  double *__restrict sd0 = s[S::D0], *__restrict sst = s[S::STATUS], *__restrict sfn = s[S::FN];
+  const double *__restrict kn = kn_, *__restrict ks = ks_, *__restrict fsmax = fsmax_,
+                           *__restrict tanphi = tanphi_, *__restrict dnmax = dnmax_;
 #pragma GCC ivdep
   for (int k = 0; k < m; k++) {
-    const bool first = L.status[k] == 0.0;
+    const double status = sst[k];
+    const bool first = status == 0.0;
     const double dx = L.dx[k], dy = L.dy[k], dz = L.dz[k];
     const double d = sqrt(dx * dx + dy * dy + dz * dz);
     const double nx = dx / d, ny = dy / d, nz = dz / d;
     const double r1 = L.r1[k], r2 = L.r2[k];
     const double pen = r1 + r2 - d;
-    const double ox = L.ox[k], oy = L.oy[k], oz = L.oz[k];
+    const double ox = snx[k], oy = sny[k], oz = snz[k];
     const double w1x = L.w1x[k], w1y = L.w1y[k], w1z = L.w1z[k];
     const double w2x = L.w2x[k], w2y = L.w2y[k], w2z = L.w2z[k];
     // every value is computed in every lane and the first step's zeros selected after, so that
@@ -308,10 +321,10 @@ __attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFp
     const double vrz = L.dvz[k] * alpha - r2 * (w2x * ny - w2y * nx) - r1 * (w1x * ny - w1y * nx);
     const double vn = vrx * nx + vry * ny + vrz * nz;
     const double dux = (vrx - vn * nx) * dt, duy = (vry - vn * ny) * dt, duz = (vrz - vn * nz) * dt;
-    const double d0 = L.d0[k];
+    const double d0 = sd0[k];
     const double D = (first ? d : d0) - d;
-    const double Fn = L.kn[k] * D;
-    const double fxo = L.fx[k], fyo = L.fy[k], fzo = L.fz[k];
+    const double Fn = kn[k] * D;
+    const double fxo = sfx[k], fyo = sfy[k], fzo = sfz[k];
     double fx = first ? 0.0 : fxo, fy = first ? 0.0 : fyo, fz = first ? 0.0 : fzo;
     {
       const double cx = fy * az - fz * ay, cy = fz * ax - fx * az, cz = fx * ay - fy * ax;
@@ -320,16 +333,19 @@ __attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFp
       fz -= cz;
     }
     {
-      const double ks = L.ks[k];
+      const double ksk = ks[k];
       const double cx = fy * tz - fz * ty, cy = fz * tx - fx * tz, cz = fx * ty - fy * tx;
-      fx -= cx + ks * dux;
-      fy -= cy + ks * duy;
-      fz -= cz + ks * duz;
+      fx -= cx + ksk * dux;
+      fy -= cy + ksk * duy;
+      fz -= cz + ksk * duz;
     }
-    const bool cohesive = first | (L.status[k] == 1.0);
-    const double fsmax = L.fsmax[k];
-    L.maxfs[k] = (cohesive ? fsmax : 0.0) + Fn * L.tanphi[k];
-    L.fs2[k] = fx * fx + fy * fy + fz * fz;
+    const bool cohesive = first | (status == 1.0);
+    const double maxfs = (cohesive ? fsmax[k] : 0.0) + Fn * tanphi[k];
+    const double fs2 = fx * fx + fy * fy + fz * fz;
+    // the bonds the caller finishes: in tension and broken or breaking, or with Fs that may
+    // exceed the Mohr-Coulomb limit (see clearly_within)
+    const bool within = (maxfs > 1e-140) & (maxfs < 1e140) & (fs2 < maxfs * maxfs * (1.0 - 1e-10));
+    const bool exc = ((D < 0.0) & (!cohesive | (-D > dnmax[k]))) | !within;
     // the force and the torques' cross product as they are when Fs stays within the limit (almost
     // always); a bond whose Fs is scaled back has them computed again with the scaled Fs
     const double gx = Fn * nx + fx, gy = Fn * ny + fy, gz = Fn * nz + fz;
@@ -341,16 +357,29 @@ __attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFp
     L.cz[k] = nx * gy - ny * gx;
     L.a1[k] = r1 - 0.5 * pen;
     L.a2[k] = r2 - 0.5 * pen;
-    L.d[k] = d;
     L.nx[k] = nx;
     L.ny[k] = ny;
     L.nz[k] = nz;
     L.pen[k] = pen;
     L.D[k] = D;
     L.Fn[k] = Fn;
+    L.maxfs[k] = maxfs;
+    L.fs2[k] = fs2;
     L.fx[k] = fx;
     L.fy[k] = fy;
     L.fz[k] = fz;
+    L.fso2[k] = fxo * fxo + fyo * fyo + fzo * fzo;    // |Fs|^2 before this step: a tensile break records it
+    L.first[k] = first ? 1.0 : 0.0;
+    L.exc[k] = exc ? 1.0 : 0.0;
+    snx[k] = nx;
+    sny[k] = ny;
+    snz[k] = nz;
+    sd0[k] = first ? d : d0;
+    sst[k] = first ? 1.0 : status;
+    sfx[k] = fx;
+    sfy[k] = fy;
+    sfz[k] = fz;
+    sfn[k] = -Fn;
   }
 }
 
@@ -361,7 +390,6 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
   for (int k = 0; k < m; k++) {
     const Record &r = rec[k];
     const int j1 = 3 * r.i1, j2 = 3 * r.i2;
-    const double *st = a.state + (size_t) (b0 + k) * S::NSTATE;
     double del[3] = {a.x[j2] - a.x[j1], a.x[j2 + 1] - a.x[j1 + 1], a.x[j2 + 2] - a.x[j1 + 2]};
     if (PERIODIC) domain->minimum_image(FLERR, del);
     L.dx[k] = del[0];
@@ -378,20 +406,10 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
     L.w2z[k] = a.omega[j2 + 2];
     L.r1[k] = a.radius[r.i1];
     L.r2[k] = a.radius[r.i2];
-    L.ox[k] = st[S::NX];
-    L.oy[k] = st[S::NY];
-    L.oz[k] = st[S::NZ];
-    L.fx[k] = st[S::FSX];
-    L.fy[k] = st[S::FSY];
-    L.fz[k] = st[S::FSZ];
-    L.d0[k] = st[S::D0];
-    L.status[k] = st[S::STATUS];
-    L.kn[k] = r.kn;
-    L.ks[k] = r.ks;
-    L.fsmax[k] = r.fsmax;
-    L.tanphi[k] = r.tanphi;
   }
-  law_lanes(L, m, a.dt);
+  double *s[S::NSTATE];
+  for (int c = 0; c < S::NSTATE; c++) s[c] = a.s[c] + b0;
+  law_lanes(L, m, a.dt, s, a.kn + b0, a.ks + b0, a.fsmax + b0, a.tanphi + b0, a.dnmax + b0);
   // where a breaking bond broke: on the line of centres, R1 - p/2 from atom 1
   auto contact_point = [&](int i1, int k, double cp[3]) {
     const double *x1 = a.x + 3 * i1;
@@ -400,85 +418,84 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
     cp[1] = x1[1] + h * L.ny[k];
     cp[2] = x1[2] + h * L.nz[k];
   };
-  // the branches of the law, and the forces summed on the atoms bond by bond in bond-list order
+  // the forces summed on the atoms bond by bond in bond-list order, and the branches of the law
+  // for the bonds that break, slide or carry nothing
   for (int k = 0; k < m; k++) {
     const Record &r = rec[k];
     const int i1 = r.i1, i2 = r.i2;
-    double *__restrict st = a.state + (size_t) (b0 + k) * S::NSTATE;
-    const double nx = L.nx[k], ny = L.ny[k], nz = L.nz[k];
-    const double D = L.D[k], Fn = L.Fn[k];
-    if (L.status[k] == 0.0) {
-      st[S::D0] = L.d[k];
-      st[S::STATUS] = 1.0;
-    }
-    const bool cohesive = st[S::STATUS] == 1.0;
-    st[S::NX] = nx;
-    st[S::NY] = ny;
-    st[S::NZ] = nz;
-    if (D < 0.0) {
-      if (!cohesive) {
-        st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
-        st[S::FN] = 0.0;
-        continue;
-      }
-      if (-D > r.dnmax) {
-        double cp[3];
-        contact_point(i1, k, cp);
-        // |Fs| before this step (the state still holds it; a first step has none)
-        const double fso = L.status[k] == 0.0 ? 0.0 : shear_force(st);
-        breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 1, -r.kn * D, fso);
-        st[S::STATUS] = 2.0;
-        st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
-        st[S::FN] = 0.0;
-        continue;
-      }
-    }
-    double fx = L.fx[k], fy = L.fy[k], fz = L.fz[k];
-    const double maxfs = L.maxfs[k];
-    const double fs2 = L.fs2[k];
     double g[3] = {L.gx[k], L.gy[k], L.gz[k]};
     double c[3] = {L.cx[k], L.cy[k], L.cz[k]};
-    if (!clearly_within(fs2, maxfs)) {
-      const double fsmag = sqrt(fs2);
-      if (fsmag > maxfs) {
-        const double scale = fsmag != 0.0 ? maxfs / fsmag : 0.0;
-        if (cohesive) {
-          double cp[3];
-          contact_point(i1, k, cp);
-          breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 2, -Fn, fsmag);
-          st[S::STATUS] = 2.0;
-        }
-        fx *= scale;
-        fy *= scale;
-        fz *= scale;
-        if (cohesive && D < 0.0) {
-          st[S::FSX] = st[S::FSY] = st[S::FSZ] = 0.0;
-          st[S::FN] = 0.0;
+    if (L.exc[k] != 0.0) {
+      const double nx = L.nx[k], ny = L.ny[k], nz = L.nz[k];
+      const double D = L.D[k], Fn = L.Fn[k];
+      double &status = s[S::STATUS][k];
+      double &sfx = s[S::FSX][k], &sfy = s[S::FSY][k], &sfz = s[S::FSZ][k], &sfn = s[S::FN][k];
+      const bool cohesive = status == 1.0;
+      if (D < 0.0) {
+        if (!cohesive) {
+          sfx = sfy = sfz = 0.0;
+          sfn = 0.0;
           continue;
         }
-        g[0] = Fn * nx + fx;
-        g[1] = Fn * ny + fy;
-        g[2] = Fn * nz + fz;
-        c[0] = ny * g[2] - nz * g[1];
-        c[1] = nz * g[0] - nx * g[2];
-        c[2] = nx * g[1] - ny * g[0];
+        if (-D > a.dnmax[b0 + k]) {
+          double cp[3];
+          contact_point(i1, k, cp);
+          // |Fs| before this step (a first step has none)
+          const double fso = L.first[k] != 0.0 ? 0.0 : sqrt(L.fso2[k]);
+          breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 1, -a.kn[b0 + k] * D, fso);
+          status = 2.0;
+          sfx = sfy = sfz = 0.0;
+          sfn = 0.0;
+          continue;
+        }
+      }
+      const double maxfs = L.maxfs[k];
+      const double fs2 = L.fs2[k];
+      if (!clearly_within(fs2, maxfs)) {
+        const double fsmag = sqrt(fs2);
+        if (fsmag > maxfs) {
+          const double scale = fsmag != 0.0 ? maxfs / fsmag : 0.0;
+          if (cohesive) {
+            double cp[3];
+            contact_point(i1, k, cp);
+            breaks->add(a.step, a.tag[i1], a.tag[i2], cp, 2, -Fn, fsmag);
+            status = 2.0;
+          }
+          const double fx = L.fx[k] * scale, fy = L.fy[k] * scale, fz = L.fz[k] * scale;
+          if (cohesive && D < 0.0) {
+            sfx = sfy = sfz = 0.0;
+            sfn = 0.0;
+            continue;
+          }
+          sfx = fx;
+          sfy = fy;
+          sfz = fz;
+          g[0] = Fn * nx + fx;
+          g[1] = Fn * ny + fy;
+          g[2] = Fn * nz + fz;
+          c[0] = ny * g[2] - nz * g[1];
+          c[1] = nz * g[0] - nx * g[2];
+          c[2] = nx * g[1] - ny * g[0];
+        }
       }
     }
-    st[S::FSX] = fx;
-    st[S::FSY] = fy;
-    st[S::FSZ] = fz;
-    st[S::FN] = -Fn;
     add_bond_force(a, i1, i2, g[0], g[1], g[2], c[0], c[1], c[2], L.a1[k], L.a2[k]);
-    if (EVFLAG)
+    if (EVFLAG) {
+      double st[S::NSTATE];
+      for (int q = 0; q < S::NSTATE; q++) st[q] = s[q][k];
       ev_tally_xyz(i1, i2, a.nlocal, 1, energy(neighbor->bondlist[b0 + k][2], st), -g[0], -g[1], -g[2], -L.dx[k],
                    -L.dy[k], -L.dz[k]);
+    }
   }
 }
 
 BondJCFpm::Arrays BondJCFpm::arrays()
 {
-  return {atom->x[0], atom->v[0], atom->omega[0], atom->f[0], atom->torque[0], atom->radius, state->base(),
-          atom->tag, atom->nlocal, update->dt, (double) update->ntimestep};
+  Arrays a{atom->x[0], atom->v[0], atom->omega[0], atom->f[0], atom->torque[0], atom->radius, {}, c_kn.data(),
+           c_ks.data(), c_fsmax.data(), c_tanphi.data(), c_dnmax.data(), atom->tag, atom->nlocal, update->dt,
+           (double) update->ntimestep};
+  for (int c = 0; c < S::NSTATE; c++) a.s[c] = state->comp(c);
+  return a;
 }
 
 // Re-evaluation within a run's setup: the forces of the stored state, nothing advances.
@@ -490,7 +507,8 @@ void BondJCFpm::reevaluate_bonds()
   for (int b = 0; b < nb; b++) {
     const Record &r = records[b];
     const int i1 = r.i1, i2 = r.i2;
-    const double *st = a.state + (size_t) b * S::NSTATE;
+    double st[S::NSTATE];
+    state->read(b, st);
     // a bond not seen yet takes its first step here: it is force-free at the distance of the
     // first force evaluation, the set-up of the first run
     if (st[S::STATUS] == 0.0) {
@@ -510,7 +528,7 @@ void BondJCFpm::reevaluate_bonds()
     const double D = st[S::D0] - d;
     if (st[S::STATUS] == 2.0 && D < 0.0) continue;
     const double *fs = &st[S::FSX];
-    const double Fn = r.kn * D;
+    const double Fn = a.kn[b] * D;
     const double ftot[3] = {Fn * n[0] + fs[0], Fn * n[1] + fs[1], Fn * n[2] + fs[2]};
     double nxf[3];
     cross3(n, ftot, nxf);

@@ -3,12 +3,12 @@
 #define EILD_BOND_JCFPM_H
 
 #include "bond.h"
+#include "fix_jcfpm_state.h"
 
 #include <vector>
 
 namespace LAMMPS_NS {
 
-class FixJCFpmState;
 class FixJCFpmBreaks;
 
 class BondJCFpm : public Bond {
@@ -40,40 +40,42 @@ class BondJCFpm : public Bond {
   void allocate();
   void make_fixes();
 
-  // One bond of this rank's bond list as the kernel reads it: the tag order resolved (i1 is
-  // Yade's body 1, the lower tag) and its coefficients, so that a step reads one 48-byte record
-  // per bond (its state is entry n of the live array, its type bondlist[n][2]). Rebuilt after
-  // every neighbour-list build and every bond_coeff.
+  // The bonds of this rank's bond list as the kernel reads them, in bond-list order: both atoms
+  // with the tag order resolved (i1 is Yade's body 1, the lower tag), and the coefficients, one
+  // array each (structure of arrays: the law reads them in vector lanes; the state is entry n of
+  // the state's compact arrays, the type bondlist[n][2]). Rebuilt after every neighbour-list
+  // build and every bond_coeff.
   struct Record {
     int i1, i2;
-    double kn, ks, fsmax, tanphi;
-    double dnmax;    // Fn_max / kn, the tensile limit of -D; +inf for a bond that cannot break in tension
   };
   std::vector<Record> records;
+  std::vector<double> c_kn, c_ks, c_fsmax, c_tanphi;
+  std::vector<double> c_dnmax;    // Fn_max / kn, the tensile limit of -D; +inf for a bond that cannot break in tension
   bigint records_map_version = -1;
   int coeff_version = 0, records_coeff_version = -1;
   void build_records();
 
  public:
-  // the per-atom arrays a step reads and writes (LAMMPS's are contiguous: x[0] + 3 i is atom i)
+  // the per-atom arrays a step reads and writes (LAMMPS's are contiguous: x[0] + 3 i is atom i),
+  // and the bonds' state and coefficients
   struct Arrays {
     const double *x, *v, *omega;
     double *f, *torque;
     const double *radius;
-    double *state;
+    double *s[FixJCFpmState::NSTATE];    // the state's compact arrays, by component
+    const double *kn, *ks, *fsmax, *tanphi, *dnmax;
     const tagint *tag;
     int nlocal;
     double dt, step;
   };
-  // a block of bonds, structure of arrays: the inputs of the law's arithmetic (gathered from the
-  // atoms and the state) and its results, overwritten in place
+  // a block of bonds, structure of arrays: the inputs of the law's arithmetic gathered from the
+  // atoms, and its results
   struct Lanes {
     static constexpr int N = 32;
     alignas(64) double dx[N], dy[N], dz[N], dvx[N], dvy[N], dvz[N], w1x[N], w1y[N], w1z[N], w2x[N], w2y[N],
-        w2z[N], r1[N], r2[N], ox[N], oy[N], oz[N], fx[N], fy[N], fz[N], d0[N], status[N], kn[N], ks[N], fsmax[N],
-        tanphi[N];
-    alignas(64) double d[N], nx[N], ny[N], nz[N], pen[N], D[N], Fn[N], maxfs[N], fs2[N], gx[N], gy[N], gz[N],
-        cx[N], cy[N], cz[N], a1[N], a2[N];
+        w2z[N], r1[N], r2[N];
+    alignas(64) double nx[N], ny[N], nz[N], pen[N], D[N], Fn[N], maxfs[N], fs2[N], fx[N], fy[N], fz[N], gx[N],
+        gy[N], gz[N], cx[N], cy[N], cz[N], a1[N], a2[N], fso2[N], first[N], exc[N];
   };
 
  protected:

@@ -291,9 +291,11 @@ void FixJCFpmAE::record()
   }
   rec_steps.push_back(update->ntimestep);
   rec_set_index.push_back((int) rec_set_offsets.size() - 2);
+  double st[FixJCFpmState::NSTATE];
   for (int b : rec_set) {
     const int n = owned[b];
-    rec_energy.push_back(n < 0 ? NaN : bond->energy(neighbor->bondlist[n][2], state->slot(n)));
+    if (n >= 0) state->read(n, st);
+    rec_energy.push_back(n < 0 ? NaN : bond->energy(neighbor->bondlist[n][2], st));
   }
   rec_probed++;
   rec_last = update->ntimestep;
@@ -350,7 +352,8 @@ void FixJCFpmAE::end_of_step()
       e_mine[k] = 0.0;
       continue;
     }
-    const double *st = state->slot(n);
+    double st[FixJCFpmState::NSTATE];
+    state->read(n, st);
     // a broken bond reports NaN: every rank then takes its frozen energy
     e_mine[k] = st[FixJCFpmState::STATUS] == 2.0 ? NaN : bond->energy(neighbor->bondlist[n][2], st);
   }

@@ -7,11 +7,11 @@
    bond_atom[i][m] == tag[j]; it moves with the atom between processors and
    into restart files, and survives atom sorting through copy_arrays. After
    every neighbor list build the bondlist -> slot map is rebuilt, and the
-   state is copied into a compact array in bond-list order, where the bond
-   style reads and writes it until the next build; whatever reads or moves the
-   per-atom rows (migration, sorting, restarts) first copies the compact
-   array back (sync); single() reads a bond in the compact array. Pure copies:
-   the values are the same. */
+   state is copied into compact arrays in bond-list order (one per component),
+   where the bond style reads and writes it until the next build; whatever reads
+   or moves the per-atom rows (migration, sorting, restarts) first copies the
+   compact arrays back (sync); single() reads a bond in the compact arrays. Pure
+   copies: the values are the same. */
 
 #include "fix_jcfpm_state.h"
 
@@ -89,8 +89,9 @@ void FixJCFpmState::map_bondlist()
   row_live.assign((size_t) atom->nlocal * maxbond, -1);
   for (int n = 0; n < nb; n++)
     if (slot_atom[n] < atom->nlocal) row_live[(size_t) slot_atom[n] * maxbond + slot_index[n]] = n;
+  nlive = nb;
   live.resize((size_t) nb * NSTATE);
-  for (int n = 0; n < nb; n++) row_to_live(state[slot_atom[n]] + slot_index[n] * NROW, &live[(size_t) n * NSTATE]);
+  for (int n = 0; n < nb; n++) row_to_live(state[slot_atom[n]] + slot_index[n] * NROW, n);
   dirty = false;
   map_version++;
 }
@@ -99,23 +100,21 @@ void FixJCFpmState::sync()
 {
   if (!dirty) return;
   const int nb = (int) slot_atom.size();
-  for (int n = 0; n < nb; n++) live_to_row(&live[(size_t) n * NSTATE], state[slot_atom[n]] + slot_index[n] * NROW);
+  for (int n = 0; n < nb; n++) live_to_row(n, state[slot_atom[n]] + slot_index[n] * NROW);
   dirty = false;
 }
 
 // the row keeps the layout of earlier versions (see the header): FSX..D0, a spare, STATUS, FN, a spare
-void FixJCFpmState::row_to_live(const double *row, double *st)
+static constexpr int ROW[FixJCFpmState::NSTATE] = {0, 1, 2, 3, 4, 5, 6, 8, 9};    // component -> row slot
+
+void FixJCFpmState::row_to_live(const double *row, int n)
 {
-  memcpy(st, row, sizeof(double) * (D0 + 1));
-  st[STATUS] = row[8];
-  st[FN] = row[9];
+  for (int c = 0; c < NSTATE; c++) live[(size_t) c * nlive + n] = row[ROW[c]];
 }
 
-void FixJCFpmState::live_to_row(const double *st, double *row)
+void FixJCFpmState::live_to_row(int n, double *row) const
 {
-  memcpy(row, st, sizeof(double) * (D0 + 1));
-  row[8] = st[STATUS];
-  row[9] = st[FN];
+  for (int c = 0; c < NSTATE; c++) row[ROW[c]] = live[(size_t) c * nlive + n];
 }
 
 // the bond's state in the layout of slot(): a read-only view, valid until the next call
@@ -129,10 +128,13 @@ double *FixJCFpmState::find(int i, tagint partner)
   // whole compact array back (atom indices do not change between builds)
   if (dirty && (size_t) i * maxbond + m < row_live.size()) {
     const int n = row_live[(size_t) i * maxbond + m];
-    if (n >= 0) return slot(n);
+    if (n >= 0) {
+      read(n, probe);
+      return probe;
+    }
   }
   sync();
-  row_to_live(state[i] + m * NROW, probe);
+  for (int c = 0; c < NSTATE; c++) probe[c] = state[i][m * NROW + ROW[c]];
   return probe;
 }
 

@@ -39,11 +39,15 @@ class FixJCFpmState : public Fix {
   int maxsize_restart() override;
   double memory_usage() override;
 
-  // the state of bondlist entry n: between neighbour-list builds it lives in a compact array in
-  // bond-list order (the kernel streams through it), and the per-atom rows are brought up to date
-  // from it before anything reads or moves them (sync)
-  double *slot(int n) { return live.data() + (size_t) n * NSTATE; }
-  double *base() { return live.data(); }
+  // the state of the bond list: between neighbour-list builds it lives in compact arrays in
+  // bond-list order, one per component (component c of entry n at comp(c)[n]: the kernel reads
+  // and writes them in vector lanes), and the per-atom rows are brought up to date from them
+  // before anything reads or moves the rows (sync)
+  double *comp(int c) { return live.data() + (size_t) c * nlive; }
+  void read(int n, double *st) const    // entry n's state into st[NSTATE]
+  {
+    for (int c = 0; c < NSTATE; c++) st[c] = live[(size_t) c * nlive + n];
+  }
   void touch() { dirty = true; }    // the bond style wrote the live state
   bigint map_version = 0;           // incremented whenever the bondlist -> slot map is rebuilt
   double *find(int i, tagint partner);    // state of atom i's bond to partner (read only), or nullptr
@@ -52,14 +56,15 @@ class FixJCFpmState : public Fix {
  private:
   double **state;    // [nmax][maxbond*NROW]: what migrates with the atoms and goes into restarts
   std::vector<int> slot_atom, slot_index;    // bondlist entry -> owning atom, bond slot
-  std::vector<double> live;                  // [nbondlist][NSTATE], bond-list order
+  std::vector<double> live;                  // [NSTATE][nbondlist], bond-list order
+  size_t nlive = 0;                          // entries of each component
   std::vector<int> row_live;                 // [nlocal][maxbond] at the build: row -> bondlist entry, or -1
   bool dirty = false;                        // live holds newer values than the rows
   double probe[NSTATE];                      // find()'s copy of a bond read from its row
   void map_bondlist();
   void sync();
-  static void row_to_live(const double *row, double *st);
-  static void live_to_row(const double *st, double *row);
+  void row_to_live(const double *row, int n);
+  void live_to_row(int n, double *row) const;
 };
 
 }    // namespace LAMMPS_NS
