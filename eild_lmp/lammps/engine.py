@@ -43,6 +43,9 @@ from eild_lmp.model.specimen import Specimen
 # what a break trigger calls: (context, step)
 _TRIGGER_FUNC = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int64)
 
+#: fix external's force interval for the hook, which sets no forces: never within a run
+#: (LAMMPS's int; step 0 is a multiple of it, where the array it adds is all zeros)
+NEVER_APPLY = 2**31 - 1
 #: setup.lmp's own stop-rule fixes, replaced by the StopRule reporter (their vectors do not
 #: survive a restart and are resized wrongly by the init of a mid-run write_restart)
 DECK_STOP_FIXES = ("persist", "deflpeak", "brkpeak", "smpeak", "smooth")
@@ -155,7 +158,9 @@ class Engine:
         self._takes_steps = [r for r in self.reporters if overrides(r, "on_step")]
         if self._watchers:
             self._probe = BondProbe(self.lmp, self.law, self.specimen.bonds, self.specimen.n_particles)
-        self.lmp.command(f"fix eild_hook all external pf/callback {every} 1")
+        # the hook adds no forces: Napply = NEVER_APPLY keeps fix external from adding its zero
+        # force array to every atom at every step (1 % of a paper-size loop; it still does at step 0)
+        self.lmp.command(f"fix eild_hook all external pf/callback {every} {NEVER_APPLY}")
         # a bare ctypes callback: the lammps module's own wrapper would build
         # numpy views of tag/x/f at every call, which we do not use
         self._cfunc = self.lmp.FIX_EXTERNAL_CALLBACK_FUNC(self._callback)
