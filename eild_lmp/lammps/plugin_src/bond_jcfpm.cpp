@@ -33,15 +33,19 @@
 
    How a step runs (the same results, bit for bit, as the plain loop of earlier
    versions, checked on the shipped scenes): after each neighbour-list build the
-   bond list becomes one 48-byte record per bond (tag order resolved and
-   coefficients; the state is a 72-byte entry of a compact array). A step takes the bonds in blocks of Lanes::N: gathers
-   their atoms' positions, velocities and spins and their state into arrays,
-   computes the law's branch-free arithmetic over the block (law_lanes: several
-   bonds per vector instruction, an AVX2 clone where the CPU has it), then goes
-   through the block bond by bond in bond-list order for the branches (breaks,
-   Mohr-Coulomb) and to sum forces and torques on the atoms in the order they
-   were always summed in. |Fs| is compared with its limit through |Fs|^2 unless
-   the two are too close to tell, so the square root is taken only then. */
+   bond list becomes, in bond-list order, a pair of atom indices per bond (tag
+   order resolved) and one array per coefficient; the bonds' state lives in one
+   array per component (FixJCFpmState::comp). A step takes the bonds in blocks of
+   Lanes::N: gathers their atoms' positions, velocities, spins and radii into
+   arrays, computes the law's branch-free arithmetic over the block (law_lanes:
+   several bonds per vector instruction, an AVX2 clone where the CPU has it),
+   which reads the state and coefficients in place and writes the state back as
+   a bond that neither breaks nor slides leaves it, then goes through the block
+   bond by bond in bond-list order to sum forces and torques on the atoms in the
+   order they were always summed in, taking the law's branches (breaks,
+   Mohr-Coulomb, a broken bond in tension) only for the bonds the lanes flagged.
+   |Fs| is compared with its limit through |Fs|^2 unless the two are too close
+   to tell, so the square root is taken only then. */
 
 #include "bond_jcfpm.h"
 
