@@ -243,9 +243,10 @@ namespace {
 // 1e-10 relative, is some 10^5 times the rounding of the two products; the bounds on maxfs keep
 // maxfs^2 a normal number). Otherwise the caller
 // takes the square root and compares exactly as the law states it, so the outcome never differs.
+// (& rather than &&: no branch, so that the vector lanes can evaluate it)
 inline bool clearly_within(double fs2, double maxfs)
 {
-  return maxfs > 1e-140 && maxfs < 1e140 && fs2 < maxfs * maxfs * (1.0 - 1e-10);
+  return (maxfs > 1e-140) & (maxfs < 1e140) & (fs2 < maxfs * maxfs * (1.0 - 1e-10));
 }
 }    // namespace
 
@@ -348,8 +349,7 @@ __attribute__((target_clones("avx2", "default"))) static void law_lanes(BondJCFp
     const double fs2 = fx * fx + fy * fy + fz * fz;
     // the bonds the caller finishes: in tension and broken or breaking, or with Fs that may
     // exceed the Mohr-Coulomb limit (see clearly_within)
-    const bool within = (maxfs > 1e-140) & (maxfs < 1e140) & (fs2 < maxfs * maxfs * (1.0 - 1e-10));
-    const bool exc = ((D < 0.0) & (!cohesive | (-D > dnmax[k]))) | !within;
+    const bool exc = ((D < 0.0) & (!cohesive | (-D > dnmax[k]))) | !clearly_within(fs2, maxfs);
     // the force and the torques' cross product as they are when Fs stays within the limit (almost
     // always); a bond whose Fs is scaled back has them computed again with the scaled Fs
     const double gx = Fn * nx + fx, gy = Fn * ny + fy, gz = Fn * nz + fz;
