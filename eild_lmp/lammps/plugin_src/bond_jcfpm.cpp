@@ -559,7 +559,7 @@ double BondJCFpm::single(int type, double /*rsq*/, int i, int j, double &fforce)
   fforce = 0.0;
   for (int k = 0; k < single_extra; k++) svector[k] = 0.0;
   if (type <= 0 || !state) return 0.0;
-  double *st = state->find(i, atom->tag[j]);
+  const double *st = state->find(i, atom->tag[j]);
   if (!st) st = state->find(j, atom->tag[i]);
   if (!st) return 0.0;
   svector[0] = st[S::FN];

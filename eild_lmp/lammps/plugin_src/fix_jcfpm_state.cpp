@@ -117,8 +117,8 @@ void FixJCFpmState::live_to_row(int n, double *row) const
   for (int c = 0; c < NSTATE; c++) row[ROW[c]] = live[(size_t) c * nlive + n];
 }
 
-// the bond's state in the layout of slot(): a read-only view, valid until the next call
-double *FixJCFpmState::find(int i, tagint partner)
+// the bond's state in the order of the components (a copy, valid until the next call)
+const double *FixJCFpmState::find(int i, tagint partner)
 {
   int m = 0;
   for (; m < atom->num_bond[i]; m++)

@@ -11,7 +11,7 @@ namespace LAMMPS_NS {
 
 class FixJCFpmState : public Fix {
  public:
-  // the doubles of one bond's state as the bond style reads and writes them (slot(), find()).
+  // the doubles of one bond's state as the bond style reads and writes them (comp(), read(), find()).
   // The bond's |Fs| and strain energy follow from FN and the shear vector (BondJCFpm::shear_force,
   // energy) and are computed when asked for, not at every step.
   enum { FSX, FSY, FSZ, NX, NY, NZ, D0, STATUS, FN, NSTATE };
@@ -50,7 +50,7 @@ class FixJCFpmState : public Fix {
   }
   void touch() { dirty = true; }    // the bond style wrote the live state
   bigint map_version = 0;           // incremented whenever the bondlist -> slot map is rebuilt
-  double *find(int i, tagint partner);    // state of atom i's bond to partner (read only), or nullptr
+  const double *find(int i, tagint partner);    // state of atom i's bond to partner, or nullptr
   int maxbond;                            // slots per atom
 
  private:
