@@ -489,15 +489,14 @@ def _execute(run: _Run, progress, checkpoint_every, resume: Checkpoint | None) -
         eng.lmp.command("dump_modify traj sort id format float %.10g" + (" append yes" if resume else ""))
 
     warnings = []
+    dt_text = f"dt = {plan.dt:.4g} s is {plan.dt / plan.dt_critical:.2f} x the critical step {plan.dt_critical:.4g} s"
     if plan.dt > plan.dt_critical:
-        warnings.append(f"dt = {plan.dt:.4g} s is {plan.dt / plan.dt_critical:.2f} x the critical step "
-                        f"{plan.dt_critical:.4g} s: the run may go unstable (the shipped scenes do at 2 x)")
+        warnings.append(f"{dt_text}: the run may go unstable (the shipped scenes do at 2 x)")
     elif plan.dt > STABLE_FRACTION * plan.dt_critical:
         # a fixed dt_s chosen for one material runs a stiffer one closer to its critical step
-        warnings.append(f"dt = {plan.dt:.4g} s is {plan.dt / plan.dt_critical:.2f} x the critical step "
-                        f"{plan.dt_critical:.4g} s: stable, but above {STABLE_FRACTION:g} the results drift "
-                        "(docs/robustness.md); for a material stiffer than the one a fixed dt_s was chosen for, "
-                        "give [solver] timestep_fraction instead")
+        warnings.append(f"{dt_text}: stable, but above {STABLE_FRACTION:g} the results drift (docs/robustness.md); for a "
+                        "material stiffer than the one a fixed dt_s was chosen for, give [solver] timestep_fraction "
+                        "instead")
     if rank == 0:
         for w in warnings:
             logger.warning(w)

@@ -486,7 +486,7 @@ template <bool PERIODIC, bool EVFLAG> void BondJCFpm::advance_block(int b0, int 
     add_bond_force(a, i1, i2, g[0], g[1], g[2], c[0], c[1], c[2], L.a1[k], L.a2[k]);
     if (EVFLAG) {
       double st[S::NSTATE];
-      for (int q = 0; q < S::NSTATE; q++) st[q] = s[q][k];
+      state->read(b0 + k, st);
       ev_tally_xyz(i1, i2, a.nlocal, 1, energy(neighbor->bondlist[b0 + k][2], st), -g[0], -g[1], -g[2], -L.dx[k],
                    -L.dy[k], -L.dz[k]);
     }
