@@ -133,7 +133,6 @@ class AEAnalysis:
             "magnitude_max": float(m.max()) if len(m) else None,
         }
         if 0 < len(m) < self.b_min_events:
-            # also spares the run SeismoStats' import (about 1 s, more than a small beam's analysis)
             summary["b_value"] = {"skipped": f"{len(m)} events, fewer than the {self.b_min_events} a b-value needs "
                                              "([ae] b_value_min_events, eild-lmp ae --b-min-events)",
                                   "min_events": self.b_min_events}

@@ -1,18 +1,25 @@
 """Statistics of an AE catalogue (pure functions).
 
 * :func:`b_value`: the Gutenberg-Richter b-value of a catalogue by one of
-  three estimators, in natural-log (Yade's) or log10 magnitude units, with a
-  bootstrap confidence interval. The maximum-likelihood estimators and the
-  completeness magnitude are SeismoStats' (Aki-Utsu with binning correction,
-  b-positive of van der Elst 2021, maximum curvature + 0.2 of Woessner and
-  Wiemer 2005); SeismoStats has no least-squares fit of the cumulative
-  curve, which is :func:`b_value_lsq` here.
+  four estimators, in natural-log (Yade's) or log10 magnitude units, with a
+  bootstrap confidence interval: Aki-Utsu maximum likelihood with Tinti and
+  Mulargia's (1987) binning correction above Mc by maximum curvature + 0.2
+  (Wiemer and Wyss 2000; Woessner and Wiemer 2005), van der Elst's (2021)
+  b-positive, and a least-squares fit of the cumulative curve.
 * :func:`load_window_fractions`: among the pre-peak events at >= 90 % of the
   peak load, the shares in 90-95 % and 95-100 %.
 * :func:`ipz_width`: width along the beam axis of the shortest interval
   holding a given share (90 %) of the events at >= 95 % of the peak load.
 * :func:`rupture_fit`: magnitude against log10(number of breaks) for the
   events with many breaks.
+
+The maximum-likelihood estimators are written here, not imported from
+SeismoStats: importing that package loads statsmodels, cartopy and
+matplotlib.pyplot (about 2 s, a sixth of a medium beam's whole run), for four
+closed-form estimators. tests/unit/test_ae_stats.py checks them bit for bit
+against SeismoStats' ``bin_to_precision``, ``estimate_mc_maxc``,
+``ClassicBValueEstimator`` and ``BPositiveBValueEstimator`` where it is
+installed (the ``test`` extra).
 
 b-values depend on the magnitude scale: with Yade's natural-log magnitudes
 they are ln(10) = 2.3 times smaller than with log10 magnitudes
@@ -21,6 +28,7 @@ they are ln(10) = 2.3 times smaller than with log10 magnitudes
 
 from __future__ import annotations
 
+import decimal
 import math
 
 import numpy as np
@@ -37,39 +45,68 @@ def log10_magnitudes(m_ln: np.ndarray) -> np.ndarray:
     return (np.asarray(m_ln, float) + 3.2) / math.log(10.0) - 3.2
 
 
-def _binned(m: np.ndarray, delta_m: float) -> np.ndarray:
-    from seismostats.utils import bin_to_precision
+#: guard of the half-up rounding to a bin: a value a round-off below a bin's half rounds up
+_ROUND_GUARD = 1e-12
 
-    return np.asarray(bin_to_precision(np.asarray(m, float), delta_m), float)
+
+def bin_magnitudes(m: np.ndarray, delta_m: float = DELTA_M) -> np.ndarray:
+    """Magnitudes rounded half up to the nearest multiple of ``delta_m``.
+
+    Each value goes to ``k delta_m`` with ``k = floor(m / delta_m + 1/2)``
+    (a value within 1e-12 of a bin's half rounds up), then to the decimals of
+    ``delta_m``, so that equal bins are equal floats. SeismoStats'
+    ``bin_to_precision`` rule.
+    """
+    if not delta_m > _ROUND_GUARD:
+        raise ValueError(f"delta_m must be larger than {_ROUND_GUARD}, got {delta_m}")
+    m = np.asarray(m, float)
+    decimals = abs(decimal.Decimal(str(delta_m)).as_tuple().exponent)
+    scale = 10 ** decimals
+    k = np.floor(m / delta_m + 0.5 + _ROUND_GUARD)
+    return np.floor(k * delta_m * scale + 0.5 + _ROUND_GUARD) / scale
 
 
 def completeness_magnitude(m: np.ndarray, delta_m: float = DELTA_M, correction: float = 0.2) -> float:
-    """Mc by maximum curvature plus ``correction`` (SeismoStats' ``estimate_mc_maxc``), binned magnitudes."""
-    from seismostats.analysis import estimate_mc_maxc
+    """Mc by maximum curvature plus ``correction``.
 
-    m = _binned(m, delta_m)
+    The most frequent bin of the binned magnitudes (the lowest of equally
+    frequent ones) plus ``correction`` (Wiemer and Wyss 2000; +0.2 after
+    Woessner and Wiemer 2005). NaN without magnitudes.
+    """
+    m = bin_magnitudes(np.asarray(m, float), delta_m)
+    m = m[~np.isnan(m)]
     if len(m) == 0:
         return math.nan
-    mc, _ = estimate_mc_maxc(m, fmd_bin=delta_m, correction_factor=correction)
-    return float(mc)
+    bins, counts = np.unique(m, return_counts=True)
+    return float(bins[int(np.argmax(counts))] + correction)
 
 
-def _estimate(method: str, m: np.ndarray, mc: float, delta_m: float, times: np.ndarray | None) -> float:
-    import warnings
+def _mle_b(m: np.ndarray, mc: float, delta_m: float) -> float:
+    """Aki-Utsu b of binned magnitudes ``m >= mc``, with Tinti and Mulargia's binning correction.
 
-    from seismostats.analysis import BPositiveBValueEstimator, ClassicBValueEstimator
+    ``beta = ln(1 + delta_m / mean(m - mc)) / delta_m`` and ``b = beta / ln 10``
+    (Aki 1965; Tinti and Mulargia 1987); NaN without magnitudes.
+    """
+    if len(m) == 0:
+        return math.nan
+    with np.errstate(divide="ignore", invalid="ignore"):
+        beta = 1 / delta_m * np.log(1 + delta_m / np.mean(m - mc))
+    return float(beta / np.log(10))
 
+
+def _estimate(method: str, m: np.ndarray, mc: float, delta_m: float) -> float:
+    """The b-value of binned magnitudes in time order, Mc given."""
     if method == "lsq":
         return b_value_lsq(m, mc, delta_m)["b"]
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # SeismoStats warns about sparse lowest bins; the CI says it
-        if method == "b_positive":
-            est = BPositiveBValueEstimator()
-            b = est.calculate(m, mc=mc, delta_m=delta_m, times=times, dmc=delta_m)
-        else:
-            est = ClassicBValueEstimator()
-            b = est.calculate(m, mc=mc, delta_m=delta_m)
-    return float(b) if b is not None and np.isfinite(b) else math.nan
+    m = m[m >= mc - delta_m / 2]
+    if method == "b_positive":
+        # van der Elst (2021): the positive differences between successive events, at least
+        # dmc = delta_m; their distribution is exponential with the same beta, whatever the
+        # catalogue's completeness at the time
+        diffs = np.diff(m)
+        m, mc = bin_magnitudes(diffs, delta_m)[diffs >= delta_m - delta_m / 2], delta_m
+    b = _mle_b(m, mc, delta_m)
+    return b if np.isfinite(b) else math.nan
 
 
 def b_value(magnitudes: np.ndarray, method: str = "aki_utsu", units: str = "ln", times: np.ndarray | None = None,
@@ -109,35 +146,33 @@ def b_value(magnitudes: np.ndarray, method: str = "aki_utsu", units: str = "ln",
     if units not in ("ln", "log10"):
         raise ValueError(f"units must be 'ln' or 'log10', got {units!r}")
     m = np.asarray(magnitudes, float)
-    t = None if times is None else np.asarray(times, float)
-    if t is not None:
-        order = np.argsort(t, kind="stable")
-        m, t = m[order], t[order]
+    if times is not None:  # stable: events of one step keep the catalogue's order, on every CPU
+        m = m[np.argsort(np.asarray(times, float), kind="stable")]
     if units == "log10":
         m = log10_magnitudes(m)
     out = {"b": math.nan, "ci95": None, "mc": None, "n": 0, "method": method, "units": units, "delta_m": delta_m}
     if len(m) < 2:
         return out
-    # b is shift invariant: work on magnitudes shifted by a whole number to just above 0, where
-    # SeismoStats' binning test (absolute tolerance 1e-15) is not defeated by round-off at M ~ -12
+    # b is shift invariant: bin the magnitudes shifted by a whole number to just above 0, where
+    # the bins' round-off is that of numbers of order 1, not of M ~ -12
     shift = math.floor(float(m.min()))
-    m = _binned(m - shift, delta_m)
+    m = bin_magnitudes(m - shift, delta_m)
     if method in ("aki_utsu", "lsq"):
         mc = completeness_magnitude(m, delta_m)
     else:
         mc = float(m.min())
     used = int(np.sum(m >= mc - delta_m / 2))
-    out.update(mc=float(_binned(np.array([mc + shift]), delta_m)[0]), n=used)
+    out.update(mc=float(bin_magnitudes(np.array([mc + shift]), delta_m)[0]), n=used)
     if used < 2:
         return out
-    out["b"] = _estimate(method, m, mc, delta_m, t)
+    out["b"] = _estimate(method, m, mc, delta_m)
     if bootstrap:
         rng = np.random.default_rng(seed)
         bs = []
         for _ in range(bootstrap):
             idx = np.sort(rng.integers(0, len(m), len(m)))  # sorted: b-positive keeps the time order
             if np.sum(m[idx] >= mc - delta_m / 2) >= 2:
-                bs.append(_estimate(method, m[idx], mc, delta_m, None if t is None else t[idx]))
+                bs.append(_estimate(method, m[idx], mc, delta_m))
         bs = np.array([b for b in bs if np.isfinite(b)])
         if len(bs) >= 10:
             out["ci95"] = [float(np.percentile(bs, 2.5)), float(np.percentile(bs, 97.5))]

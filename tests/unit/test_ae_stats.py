@@ -62,3 +62,52 @@ def test_too_few_events_and_bad_arguments():
         stats.b_value(np.array([-12.0, -11.0]), "maximum_likelihood")
     with pytest.raises(ValueError, match="units"):
         stats.b_value(np.array([-12.0, -11.0]), units="log2")
+
+
+# ---------------------------------------------------------------- against SeismoStats
+def _seismostats_b_value(m, method, times):
+    """The b-value as eild-lmp computed it through SeismoStats 1.0 (before 2026-12-22): the oracle."""
+    import warnings
+
+    ss_utils = pytest.importorskip("seismostats.utils")
+    ss = pytest.importorskip("seismostats.analysis")
+    m = np.asarray(m, float)
+    if times is not None:
+        order = np.argsort(times, kind="stable")
+        m, times = m[order], np.asarray(times, float)[order]
+    shift = math.floor(float(m.min()))
+    m = np.asarray(ss_utils.bin_to_precision(m - shift, 0.1), float)
+    if method == "aki_utsu":
+        mc, _ = ss.estimate_mc_maxc(np.asarray(ss_utils.bin_to_precision(m, 0.1), float), fmd_bin=0.1,
+                                    correction_factor=0.2)
+    else:
+        mc = float(m.min())
+    mc_out = float(ss_utils.bin_to_precision(np.array([mc + shift]), 0.1)[0])
+    if np.sum(m >= mc - 0.05) < 2:
+        return math.nan, mc_out
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        if method == "b_positive":
+            # times=None: the magnitudes are in time order already, ties in the catalogue's order
+            b = ss.BPositiveBValueEstimator().calculate(m, mc=mc, delta_m=0.1, dmc=0.1)
+        else:
+            b = ss.ClassicBValueEstimator().calculate(m, mc=mc, delta_m=0.1)
+    return (float(b) if np.isfinite(b) else math.nan), mc_out
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_estimators_equal_seismostats_bit_for_bit(seed):
+    rng = np.random.default_rng(100 + seed)
+    n = int(rng.choice([3, 7, 20, 60, 166, 400, 2000]))
+    m = gr_catalogue(float(rng.uniform(0.2, 1.5)), n, float(rng.uniform(-16.0, 2.0)), seed=seed)
+    if seed % 3 == 0:
+        m = np.round(m, 1) + 0.05  # values on the bins' halves, where the rounding rule shows
+    times = rng.integers(0, max(2, n // 3), n).astype(float)  # many events share a step
+    for method in ("aki_utsu", "aki_utsu_mc_min", "b_positive"):
+        ours = stats.b_value(m, method, "ln", times=times)
+        b, mc = _seismostats_b_value(m, method, times)
+        assert ours["mc"] == mc, method
+        assert (math.isnan(ours["b"]) and math.isnan(b)) or ours["b"] == b, method
+    ss_utils = pytest.importorskip("seismostats.utils")
+    assert np.array_equal(stats.bin_magnitudes(m, 0.1), np.asarray(ss_utils.bin_to_precision(m, 0.1), float))
+    assert np.array_equal(stats.bin_magnitudes(m, 0.05), np.asarray(ss_utils.bin_to_precision(m, 0.05), float))
