@@ -1,7 +1,8 @@
 """eild-lmp against Yade 2023.02a on the same packing, bonds, alpha_w and dt, in one invocation.
 
     python benchmarks/yade_side_by_side.py [--cases small4,medium4,paper] [--paper-steps 3000]
-        [--yade-threads 2] [--ranks 1,2] [--out DIR] [--reuse-yade] [--figures] [--set section.key=value ...]
+        [--yade-threads 2] [--ranks 1,2] [--repeats 1] [--out DIR] [--reuse-yade] [--figures]
+        [--set section.key=value ...]
 
 Needs `yade` (Debian: apt-get install yade) and ../shared/reference/yade/ beside the project.
 Yade runs the reference harness (`scripts/run_3pb.py`); eild-lmp runs the same packing and alpha_w
@@ -19,6 +20,11 @@ load, deflection at peak, breaks and AE events. eild-lmp runs on each rank count
 the ratio row compares Yade with the fastest (whole process) of them, and names it. `--set` changes a key of eild-lmp's scenes
 (e.g. `--set loading.loader_contacts=facets`) to measure what a setting does to the agreement;
 `--reuse-yade` keeps Yade runs already in OUT (same inputs) instead of running them again.
+`--repeats N` runs each case N times, Yade and eild-lmp in turn (so both meet the machine's
+drift alike), prints every round and then, per case, the median of the N wall and loop ratios
+with their range: on a machine whose speed moves by 10-20 % from one run to the next, one pair
+of runs is a sample, not a measure. The `bond max/min` column is the ratio of the slowest to the
+fastest rank's Bond time in the loading loop: well above 1.1, something else held a core.
 Both sides do the same work: the run, its text outputs and (for eild-lmp) the AE analysis and
 summary; eild-lmp draws no figures (`[output] figures = false`; Yade's harness draws none)
 unless `--figures` is given.
@@ -29,6 +35,7 @@ from __future__ import annotations
 import argparse
 import json
 import shutil
+import statistics
 import subprocess
 import tempfile
 import time
@@ -111,7 +118,22 @@ def run_ours(scene: Path, out: Path, ranks: int) -> dict:
     s = json.loads((out / "summary.json").read_text())
     ae = json.loads((out / "ae_summary.json").read_text()) if (out / "ae_summary.json").is_file() else {}
     return {"wall": wall, "loop": s["wall_run_s"], "iters": s["steps"], "peak": s["peak_load_N"],
-            "defl": s["deflection_at_peak_mm"], "breaks": s["broken_total"], "events": ae.get("n_events")}
+            "defl": s["deflection_at_peak_mm"], "breaks": s["broken_total"], "events": ae.get("n_events"),
+            "bond_spread": bond_spread(out / "log.lammps") if ranks > 1 else None}
+
+
+def bond_spread(log: Path) -> float | None:
+    """Slowest over fastest rank's Bond time in the log's first (the loading) run's timing breakdown."""
+    if not log.is_file():
+        return None
+    text = log.read_text(errors="replace")
+    at = text.find("MPI task timing breakdown")
+    for line in text[at:].splitlines()[3:12] if at >= 0 else []:
+        cells = [c.strip() for c in line.split("|")]
+        if cells[0] == "Bond" and len(cells) >= 4:
+            lo, hi = float(cells[1]), float(cells[3])
+            return hi / lo if lo > 0 else None
+    return None
 
 
 def main() -> None:
@@ -121,6 +143,8 @@ def main() -> None:
     ap.add_argument("--medium-seed", type=int, default=MEDIUM["seed"], help="packing seed of the medium beam")
     ap.add_argument("--yade-threads", type=int, default=2, help="Yade OpenMP threads (-jN)")
     ap.add_argument("--ranks", default="1,2", help="eild-lmp MPI ranks, comma-separated: each is run")
+    ap.add_argument("--repeats", type=int, default=1,
+                    help="rounds of each case, Yade and eild-lmp in turn; the medians of the ratios close the table")
     ap.add_argument("--out", default=None, help="keep the runs here (default: a temporary directory)")
     ap.add_argument("--reuse-yade", action="store_true", help="reuse Yade runs already in --out")
     ap.add_argument("--figures", action="store_true",
@@ -132,12 +156,14 @@ def main() -> None:
         raise SystemExit("yade not found: apt-get install yade")
     if not REF.is_dir():
         raise SystemExit(f"{REF} not found")
+    if args.repeats < 1:
+        raise SystemExit(f"--repeats must be at least 1, got {args.repeats}")
     MEDIUM["seed"] = args.medium_seed
     ranks = [int(n) for n in args.ranks.split(",")]
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="eild_yade_"))
     out.mkdir(parents=True, exist_ok=True)
     updates = parse_settings(args.set)
-    rows = []
+    rows, medians = [], []
     for name in args.cases.split(","):
         pack, alpha, (x, y, z) = case_inputs(name, out)
         limit = args.paper_steps if name == "paper" else None
@@ -150,20 +176,30 @@ def main() -> None:
             scene_up.setdefault(section, {}).update(values)
         scene = scene_variant(ROOT / "inputs" / SMALL, scene_up, out, f"side_by_side_{name}")
         tag = f"{name}_seed{args.medium_seed}" if name.startswith("medium") else name
-        y_ = run_yade(pack, alpha, out / f"yade_{tag}", limit, args.yade_threads, args.reuse_yade)
-        rows.append({"case": name, "who": f"Yade -j{args.yade_threads}", **y_})
-        print(rows[-1], flush=True)
-        ours = {}
-        for n in ranks:
-            ours[n] = run_ours(scene, out / f"ours_{tag}_np{n}", n)
-            rows.append({"case": name, "who": f"eild-lmp {n} rank(s)", **ours[n]})
+        ratios = []
+        for k in range(args.repeats):
+            rnd = f"_r{k + 1}" if args.repeats > 1 else ""
+            label = f"{name} #{k + 1}" if args.repeats > 1 else name
+            y_ = run_yade(pack, alpha, out / f"yade_{tag}{rnd}", limit, args.yade_threads, args.reuse_yade)
+            rows.append({"case": label, "who": f"Yade -j{args.yade_threads}", **y_})
             print(rows[-1], flush=True)
-        best = min(ours, key=lambda n: ours[n]["wall"])
-        o = ours[best]
-        rows.append({"case": name, "who": f"Yade / eild-lmp {best} rank(s)", "wall": y_["wall"] / o["wall"],
-                     "loop": (y_["loop"] or float("nan")) / o["loop"],
-                     "peak": 100 * (o["peak"] / y_["peak"] - 1), "defl": 100 * (o["defl"] / y_["defl"] - 1)})
-        print(rows[-1], flush=True)
+            ours = {}
+            for n in ranks:
+                ours[n] = run_ours(scene, out / f"ours_{tag}_np{n}{rnd}", n)
+                rows.append({"case": label, "who": f"eild-lmp {n} rank(s)", **ours[n]})
+                print(rows[-1], flush=True)
+            best = min(ours, key=lambda n: ours[n]["wall"])
+            o = ours[best]
+            ratios.append((y_["wall"] / o["wall"], (y_["loop"] or float("nan")) / o["loop"]))
+            rows.append({"case": label, "who": f"Yade / eild-lmp {best} rank(s)", "wall": ratios[-1][0],
+                         "loop": ratios[-1][1],
+                         "peak": 100 * (o["peak"] / y_["peak"] - 1), "defl": 100 * (o["defl"] / y_["defl"] - 1)})
+            print(rows[-1], flush=True)
+        if args.repeats > 1:
+            w, lo = (sorted(r[i] for r in ratios) for i in (0, 1))
+            medians.append({"case": name, "n": args.repeats,
+                            "wall": statistics.median(w), "wall_range": f"{w[0]:.2f}-{w[-1]:.2f}",
+                            "loop": statistics.median(lo), "loop_range": f"{lo[0]:.2f}-{lo[-1]:.2f}"})
     print()
     print(f"Yade -j{args.yade_threads}, eild-lmp on {args.ranks} rank(s), figures {'on' if args.figures else 'off'}; "
           f"settings: {args.set or 'the scene defaults'}; "
@@ -171,7 +207,14 @@ def main() -> None:
     print(table(rows, [("case", "case", "{}"), ("who", "", "{}"), ("iters", "steps", "{}"),
                        ("wall", "wall s (ratio)", "{:.2f}"), ("loop", "loading loop s (ratio)", "{:.2f}"),
                        ("peak", "peak N (%)", "{:.1f}"), ("defl", "defl at peak mm (%)", "{:.4f}"),
-                       ("breaks", "breaks", "{}"), ("events", "AE events", "{}")]))
+                       ("breaks", "breaks", "{}"), ("events", "AE events", "{}"),
+                       ("bond_spread", "bond max/min", "{:.2f}")]))
+    if medians:
+        print()
+        print("Yade / eild-lmp (the fastest rank count of each round): median of the rounds and range")
+        print(table(medians, [("case", "case", "{}"), ("n", "rounds", "{}"), ("wall", "wall ratio", "{:.2f}"),
+                              ("wall_range", "range", "{}"), ("loop", "loop ratio", "{:.2f}"),
+                              ("loop_range", "range", "{}")]))
 
 
 if __name__ == "__main__":
