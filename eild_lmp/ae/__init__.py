@@ -13,7 +13,8 @@ __getattr__, __dir__, __all__ = _lazy.attach(
         "events": ["Event", "EventCatalogue", "EventDetector", "View", "detect_events", "magnitude"],
         "analysis": ["AEAnalysis", "Results"],
         "replay": ["load_replay", "replay", "match_events", "events_frame"],
-        "stats": ["b_value", "b_value_lsq", "completeness_magnitude", "ipz_width", "rupture_fit", "log10_magnitudes"],
+        "stats": ["b_value", "b_value_lsq", "bin_magnitudes", "completeness_magnitude", "ipz_width", "rupture_fit",
+                  "log10_magnitudes"],
         "tables": ["EnergyTable", "TableView"],
     },
 )
