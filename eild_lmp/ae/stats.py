@@ -90,6 +90,7 @@ def _mle_b(m: np.ndarray, mc: float, delta_m: float) -> float:
     if len(m) == 0:
         return math.nan
     with np.errstate(divide="ignore", invalid="ignore"):
+        # 1 / delta_m first, as SeismoStats: the same operations in the same order give the same bits
         beta = 1 / delta_m * np.log(1 + delta_m / np.mean(m - mc))
     return float(beta / np.log(10))
 

@@ -73,8 +73,7 @@ def _seismostats_b_value(m, method, times):
     ss = pytest.importorskip("seismostats.analysis")
     m = np.asarray(m, float)
     if times is not None:
-        order = np.argsort(times, kind="stable")
-        m, times = m[order], np.asarray(times, float)[order]
+        m = m[np.argsort(times, kind="stable")]
     shift = math.floor(float(m.min()))
     m = np.asarray(ss_utils.bin_to_precision(m - shift, 0.1), float)
     if method == "aki_utsu":
